@@ -41,8 +41,7 @@ impl Aggregate {
             .fold(Aabb::EMPTY, |b, s| b.union(s.bounds()));
         let mut bvh = None;
         if bounded.len() >= MIN_SOLIDS_FOR_BVH {
-            let boxes: Vec<Aabb> = bounded.iter().map(Solid::bounds).collect();
-            let (tree, order) = Bvh::build(&boxes, BvhKind::Cwbvh);
+            let (tree, order) = Bvh::build(bounded.len(), |i| bounded[i].bounds(), BvhKind::Wide);
             let mut slots: Vec<Option<Solid>> = bounded.into_iter().map(Some).collect();
             bounded = order
                 .iter()

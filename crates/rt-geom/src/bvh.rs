@@ -18,15 +18,16 @@
 //! 2. **Padded boxes, rounded outward.** Each triangle's box is padded by [`PAD`]
 //!    ` = 1e-5` (about a hundred times those errors) and its corners rounded down and
 //!    up to `f32`. The slab test's errors, the `f32` origin's and direction's rounding,
-//!    obvhs's CWBVH quantisation (which rounds the box differences before taking
+//!    the CWBVH quantisation (which rounds the box differences before taking
 //!    floors and ceilings), and obvhs's `safe_inverse` of direction components below
 //!    `f32::EPSILON` (which makes a ray sliding along a slab leave it after
 //!    `distance / f32::EPSILON`, i.e. drift by at most `3.5 f32::EPSILON` across the
 //!    frame) all move a slab by far less than the pad.
 //! 3. **A parameter range that starts early and ends late.** The `f32` ray starts
 //!    [`DELTA`] ` = 1e-3` behind the entry point, so every hit lies at `τ >= DELTA`,
-//!    well past obvhs's CWBVH node test, which ignores `tmin` and clamps the entry to
-//!    `1e-4`. Its `tmax` is the exit (or the current best hit) mapped to the frame,
+//!    well past the node tests, which clamp the entry at `0` (our CWBVH traversal,
+//!    `wide.rs`) or ignore `tmin` (obvhs's BVH2 traversal, used for trees too deep for
+//!    it). Its `tmax` is the exit (or the current best hit) mapped to the frame,
 //!    widened by `1e-6` relative plus `PAD` and rounded up.
 //! 4. **A fallback where the frame cannot help.** If the ray origin is so far away that
 //!    merely computing the entry point in `f64` errs by more than `PAD / 8` in the
@@ -36,6 +37,7 @@
 //! plain `f32` traversal.
 
 use crate::Aabb;
+use crate::sah::{Box32, Prim};
 use obvhs::aabb::Aabb as Aabb32;
 use obvhs::bvh2::Bvh2;
 use obvhs::bvh2::reinsertion::ReinsertionOptimizer;
@@ -49,21 +51,23 @@ use rt_math::{DVec3, Ray};
 pub(crate) const PAD: f64 = 1e-5;
 /// How far behind the entry point the `f32` ray starts, in the unit frame.
 pub(crate) const DELTA: f64 = 1e-3;
-/// obvhs's fixed CWBVH traversal stack holds 32 entries and silently overwrites its
-/// top entry when full; a tree at least this deep is traversed as a BVH2 instead.
-const CWBVH_MAX_DEPTH: usize = 30;
+/// A CWBVH deeper than our traversal's stack allows is traversed as a BVH2 instead.
+const CWBVH_MAX_DEPTH: usize = crate::wide::MAX_DEPTH;
 
-/// Which obvhs hierarchy a mesh uses.
+/// Which hierarchy a mesh uses. All are obvhs's layouts; they differ in the builder
+/// and the traversal.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum BvhKind {
-    /// The compressed 8-wide BVH (Ylitie, Karras, Laine, "Efficient Incoherent Ray
-    /// Traversal on GPUs Through Compressed Wide BVHs", HPG 2017); the default. Measured
-    /// here (one thread, `f64` watertight test per candidate, 10⁶ rays per query kind,
-    /// icospheres of 82k and 1.3M triangles and a 1M-triangle random soup), it took
-    /// 20–45% less time than the BVH2 per closest-hit, any-hit, all-hits and `contains`
-    /// query, for a build 10–15% slower (3.6 s against 3.4 s for 1.3M triangles).
-    Cwbvh,
-    /// The binary BVH.
+    /// The default: obvhs's compressed 8-wide layout (Ylitie, Karras, Laine,
+    /// "Efficient Incoherent Ray Traversal on GPUs Through Compressed Wide BVHs", HPG
+    /// 2017) built by our binned-SAH builder (`sah.rs`) and traversed by our ordered
+    /// traversal (`wide.rs`). It builds faster and in a fraction of the memory of
+    /// [`BvhKind::Ploc`], and its trees are traversed as fast or faster.
+    Wide,
+    /// The same layout built by obvhs (PLOC, reinsertion, conversion from its BVH2),
+    /// traversed by our traversal; kept to compare builders.
+    Ploc,
+    /// obvhs's binary BVH (PLOC, leaves collapsed), traversed by obvhs.
     Bvh2,
 }
 
@@ -76,6 +80,8 @@ enum Tree {
 /// [`Bvh::build`]), plus the frame it works in.
 pub(crate) struct Bvh {
     tree: Tree,
+    /// What was built (a [`BvhKind::Ploc`] request may come back as a BVH2).
+    kind: BvhKind,
     /// The tight `f64` box around all primitives.
     bounds: Aabb,
     /// The box the ray is clipped to: `bounds` padded by twice [`PAD`] (in world units).
@@ -129,7 +135,7 @@ fn f32_down(x: f64) -> f32 {
 }
 
 /// The smallest `f32` at or above `x`.
-fn f32_up(x: f64) -> f32 {
+pub(crate) fn f32_up(x: f64) -> f32 {
     let f = x as f32;
     if f64::from(f) < x {
         f32_step(f, true)
@@ -150,12 +156,17 @@ fn f32_step(f: f32, up: bool) -> f32 {
 }
 
 impl Bvh {
-    /// Builds the hierarchy over primitives with the given `f64` boxes (finite, non
-    /// empty). Returns it and the order: tree primitive `i` is input primitive
+    /// Builds the hierarchy over `n` primitives whose `f64` boxes (finite, non empty)
+    /// `box_of` gives (each is asked for twice, so that no array of `f64` boxes is
+    /// needed). Returns it and the order: tree primitive `i` is input primitive
     /// `order[i]`. Callers store their primitives in that order, so traversal reads
     /// memory front to back and needs no index indirection.
-    pub(crate) fn build(boxes: &[Aabb], kind: BvhKind) -> (Self, Vec<u32>) {
-        let bounds = boxes.iter().fold(Aabb::EMPTY, |b, x| b.union(*x));
+    pub(crate) fn build(
+        n: usize,
+        box_of: impl Fn(usize) -> Aabb,
+        kind: BvhKind,
+    ) -> (Self, Vec<u32>) {
+        let bounds = (0..n).fold(Aabb::EMPTY, |b, i| b.union(box_of(i)));
         let center = bounds.center();
         let half = (bounds.max - bounds.min).max_element() * 0.5;
         // The smallest power of two at or above the half-extent (a point-sized mesh
@@ -167,57 +178,52 @@ impl Bvh {
         };
         let pad_world = 2.0 * PAD / scale;
         let clip = Aabb::from_corners(bounds.min - pad_world, bounds.max + pad_world);
-        let local: Vec<Aabb32> = boxes
-            .iter()
-            .map(|b| {
+        let local: Vec<Prim> = (0..n)
+            .map(|i| {
+                let b = box_of(i);
                 let lo = (b.min - center) * scale - PAD;
                 let hi = (b.max - center) * scale + PAD;
-                Aabb32::new(
-                    [f32_down(lo.x), f32_down(lo.y), f32_down(lo.z)].into(),
-                    [f32_up(hi.x), f32_up(hi.y), f32_up(hi.z)].into(),
-                )
+                Prim {
+                    bounds: Box32 {
+                        min: [f32_down(lo.x), f32_down(lo.y), f32_down(lo.z)],
+                        max: [f32_up(hi.x), f32_up(hi.y), f32_up(hi.z)],
+                    },
+                    index: i as u32,
+                }
             })
             .collect();
-
-        // obvhs's "medium" preset, without spatial splits (a primitive must sit in one
-        // leaf, or all-hits queries would report it twice). Built step by step rather
-        // than by `build_cwbvh`, whose debug-build validation panics on deep trees
-        // instead of letting us fall back.
-        let n = local.len();
-        let mut bvh2 = PlocBuilder::with_capacity(n).build(
-            PlocSearchDistance::Medium,
-            &local,
-            (0..n as u32).collect(),
-            SortPrecision::U64,
-            3,
-        );
-        let mut reinsertion = ReinsertionOptimizer::default();
-        reinsertion.run(&mut bvh2, 0.05, None);
         let tree = match kind {
-            BvhKind::Cwbvh => {
-                let cw = bvh2_to_cwbvh(&bvh2, 3, true, false);
-                if cwbvh_depth(&cw) < CWBVH_MAX_DEPTH {
-                    Some(Tree::Cw(cw))
-                } else {
-                    None
-                }
+            BvhKind::Wide => Tree::Cw(crate::sah::build(local)),
+            BvhKind::Ploc | BvhKind::Bvh2 => {
+                let local: Vec<Aabb32> = local
+                    .iter()
+                    .map(|p| Aabb32::new(p.bounds.min.into(), p.bounds.max.into()))
+                    .collect();
+                ploc_tree(&local, kind)
             }
-            BvhKind::Bvh2 => None,
         };
-        let tree = tree.unwrap_or_else(|| {
-            obvhs::bvh2::leaf_collapser::collapse(&mut bvh2, 8, 3.0);
-            reinsertion.run(&mut bvh2, 0.1, None);
-            // obvhs sizes the traversal stack from `max_depth`; make it exact.
-            bvh2.max_depth = bvh2_depth(&bvh2);
-            Tree::Bin(bvh2)
-        });
-        let order = match &tree {
-            Tree::Cw(t) => t.primitive_indices.clone(),
-            Tree::Bin(t) => t.primitive_indices.clone(),
+        let order = match tree {
+            Tree::Cw(ref t) => t.primitive_indices.clone(),
+            Tree::Bin(ref t) => t.primitive_indices.clone(),
+        };
+        // The tree's primitives are renumbered by the caller; the map is not needed
+        // for traversal.
+        let tree = match tree {
+            Tree::Cw(mut t) => {
+                t.primitive_indices = Vec::new();
+                Tree::Cw(t)
+            }
+            bin => bin,
         };
         debug_assert_eq!(order.len(), n);
+        let kind = match tree {
+            Tree::Cw(_) if kind == BvhKind::Wide => BvhKind::Wide,
+            Tree::Cw(_) => BvhKind::Ploc,
+            Tree::Bin(_) => BvhKind::Bvh2,
+        };
         let bvh = Self {
             tree,
+            kind,
             bounds,
             clip,
             center,
@@ -227,12 +233,26 @@ impl Bvh {
         (bvh, order)
     }
 
+    /// The heap memory the hierarchy holds, in bytes.
+    pub(crate) fn heap_bytes(&self) -> usize {
+        match &self.tree {
+            Tree::Cw(t) => {
+                t.nodes.capacity() * size_of::<obvhs::cwbvh::node::CwBvhNode>()
+                    + t.primitive_indices.capacity() * 4
+            }
+            Tree::Bin(t) => {
+                t.nodes.capacity() * size_of::<obvhs::bvh2::node::Bvh2Node>()
+                    + t.primitive_indices.capacity() * 4
+                    + t.primitive_indices_freelist.capacity() * 4
+                    + t.parents.capacity() * 4
+                    + t.primitives_to_nodes.capacity() * 4
+            }
+        }
+    }
+
     /// Which hierarchy was built (a CWBVH request may come back as a BVH2).
     pub(crate) fn kind(&self) -> BvhKind {
-        match self.tree {
-            Tree::Cw(_) => BvhKind::Cwbvh,
-            Tree::Bin(_) => BvhKind::Bvh2,
-        }
+        self.kind
     }
 
     /// The tight box around all primitives.
@@ -243,21 +263,14 @@ impl Bvh {
     /// The ray clipped to the padded box and mapped to the frame, or `None` if it
     /// misses the box within `(t_min, t_max)`. `Err(())` asks for brute force.
     fn segment(&self, ray: &Ray, t_min: f64, t_max: f64) -> Result<Option<Segment>, ()> {
-        let (mut t0, mut t1) = (t_min, t_max);
-        for axis in 0..3 {
-            let (o, d) = (ray.origin[axis], ray.dir[axis]);
-            let (lo, hi) = (self.clip.min[axis], self.clip.max[axis]);
-            if d == 0.0 {
-                if o < lo || o > hi {
-                    return Ok(None);
-                }
-            } else {
-                let (a, b) = ((lo - o) / d, (hi - o) / d);
-                let (a, b) = if d > 0.0 { (a, b) } else { (b, a) };
-                t0 = t0.max(a);
-                t1 = t1.min(b);
-            }
-        }
+        // Slabs by the inverse direction: a zero component gives infinite slab
+        // distances, and a NaN (origin exactly on a plane of the padded box, which no
+        // geometry touches) is dropped by `min`/`max`, which makes the ray miss.
+        let inv = DVec3::ONE / ray.dir;
+        let a = (self.clip.min - ray.origin) * inv;
+        let b = (self.clip.max - ray.origin) * inv;
+        let t0 = t_min.max(a.min(b).max_element());
+        let t1 = t_max.min(a.max(b).min_element());
         if !(t0 <= t1) {
             return Ok(None);
         }
@@ -268,7 +281,7 @@ impl Bvh {
             return Err(());
         }
         let len = ray.dir.length();
-        let e = ray.dir / len;
+        let e = ray.dir * (1.0 / len);
         if !e.is_finite() {
             return Ok(None); // a zero or non-finite direction meets nothing
         }
@@ -313,10 +326,15 @@ impl Bvh {
                     }
                     None => f32::INFINITY,
                 };
-                let mut hit = RayHit::none();
                 match &self.tree {
-                    Tree::Cw(t) => t.ray_traverse(segment.ray, &mut hit, |_, i| visit(i)),
-                    Tree::Bin(t) => t.ray_traverse(segment.ray, &mut hit, |_, i| visit(i)),
+                    Tree::Cw(t) => crate::wide::closest_hit(t, &segment.ray, |i| {
+                        let tau = visit(i);
+                        (tau != f32::INFINITY).then_some(tau)
+                    }),
+                    Tree::Bin(t) => {
+                        let mut hit = RayHit::none();
+                        t.ray_traverse(segment.ray, &mut hit, |_, i| visit(i));
+                    }
                 };
             }
             Err(()) => {
@@ -340,14 +358,17 @@ impl Bvh {
     ) -> bool {
         match self.segment(ray, t_min, t_max) {
             Ok(None) => false,
-            Ok(Some(segment)) => {
-                let mut visit = |i: usize| if test(i) { 0.0 } else { f32::INFINITY };
-                let miss = match &self.tree {
-                    Tree::Cw(t) => t.ray_traverse_miss(segment.ray, |_, i| visit(i)),
-                    Tree::Bin(t) => t.ray_traverse_miss(segment.ray, |_, i| visit(i)),
-                };
-                !miss
-            }
+            Ok(Some(segment)) => match &self.tree {
+                Tree::Cw(t) => crate::wide::any_leaf(t, &segment.ray, test),
+                Tree::Bin(t) => {
+                    !t.ray_traverse_miss(
+                        segment.ray,
+                        |_, i| {
+                            if test(i) { 0.0 } else { f32::INFINITY }
+                        },
+                    )
+                }
+            },
             Err(()) => (0..self.primitive_count).any(test),
         }
     }
@@ -365,12 +386,45 @@ impl Bvh {
         match self.segment(ray, t_min, t_max) {
             Ok(None) => {}
             Ok(Some(segment)) => match &self.tree {
-                Tree::Cw(t) => t.ray_traverse_anyhit(segment.ray, |_, i| visit(i)),
+                Tree::Cw(t) => {
+                    crate::wide::any_leaf(t, &segment.ray, |i| {
+                        visit(i);
+                        false
+                    });
+                }
                 Tree::Bin(t) => t.ray_traverse_anyhit(segment.ray, |_, i| visit(i)),
             },
             Err(()) => (0..self.primitive_count).for_each(visit),
         }
     }
+}
+
+/// obvhs's builder: its "medium" preset, without spatial splits (a primitive must sit
+/// in one leaf, or all-hits queries would report it twice). Built step by step rather
+/// than by `build_cwbvh`, whose debug-build validation panics on deep trees instead of
+/// letting us fall back to a BVH2.
+fn ploc_tree(local: &[Aabb32], kind: BvhKind) -> Tree {
+    let n = local.len();
+    let mut bvh2 = PlocBuilder::with_capacity(n).build(
+        PlocSearchDistance::Medium,
+        local,
+        (0..n as u32).collect(),
+        SortPrecision::U64,
+        3,
+    );
+    let mut reinsertion = ReinsertionOptimizer::default();
+    reinsertion.run(&mut bvh2, 0.05, None);
+    if kind == BvhKind::Ploc {
+        let cw = bvh2_to_cwbvh(&bvh2, 3, true, false);
+        if cwbvh_depth(&cw) <= CWBVH_MAX_DEPTH {
+            return Tree::Cw(cw);
+        }
+    }
+    obvhs::bvh2::leaf_collapser::collapse(&mut bvh2, 8, 3.0);
+    reinsertion.run(&mut bvh2, 0.1, None);
+    // obvhs sizes the traversal stack from `max_depth`; make it exact.
+    bvh2.max_depth = bvh2_depth(&bvh2);
+    Tree::Bin(bvh2)
 }
 
 /// The number of node levels of a CWBVH (the root is level 1).

@@ -28,12 +28,14 @@ pub mod hit;
 pub mod mesh;
 pub mod plane;
 pub mod ring;
+mod sah;
 pub mod shape;
 pub mod solid;
 pub mod sphere;
 pub mod spheroid;
 pub mod torus;
 pub mod transform;
+mod wide;
 
 pub use aabb::Aabb;
 pub use aggregate::Aggregate;

@@ -247,7 +247,11 @@ fn compare_with_brute_force(mesh: &Mesh, center: DVec3, rays: usize, rng: &mut R
 #[test]
 fn bvh_hits_equal_brute_force_hits() {
     let mut rng = Rng(0xb0b5);
-    for (kind, rays) in [(BvhKind::Cwbvh, 100_000), (BvhKind::Bvh2, 20_000)] {
+    for (kind, rays) in [
+        (BvhKind::Wide, 100_000),
+        (BvhKind::Ploc, 20_000),
+        (BvhKind::Bvh2, 20_000),
+    ] {
         let far = DVec3::new(1e3, -2e3, 5e2);
         let meshes = [
             (soup(&mut rng, 1500, 0.1, DVec3::ZERO, kind), DVec3::ZERO),
@@ -455,7 +459,7 @@ fn open_meshes_have_no_inside() {
 
 #[test]
 fn one_triangle_is_enough() {
-    for kind in [BvhKind::Cwbvh, BvhKind::Bvh2] {
+    for kind in [BvhKind::Wide, BvhKind::Ploc, BvhKind::Bvh2] {
         let mut b = unit_triangle().with_bvh(kind);
         b.add_triangle([0, 1, 2]).unwrap();
         let mesh = b.build().unwrap();
@@ -524,7 +528,7 @@ fn rays_at_box_boundaries_are_not_culled() {
         }
     }
     let mut rng = Rng(5);
-    for kind in [BvhKind::Cwbvh, BvhKind::Bvh2] {
+    for kind in [BvhKind::Wide, BvhKind::Ploc, BvhKind::Bvh2] {
         let grid = b.clone().with_bvh(kind).build().unwrap();
         let corners = corners(&grid);
         for k in 0..20_000 {

@@ -2,11 +2,13 @@
 //! mesh_bench -- MODEL.ply[.gz]` (or `cargo xtask bench-meshes`, which runs it once per
 //! model so each gets its own peak-memory figure).
 //!
-//! For one model it reports: import and BVH build time (at 1 and 2 threads, where
-//! obvhs's builder uses them), Mrays/s of our closest-hit query at 1 and 2 threads for
-//! two ray sets, and beside them, in the same run, obvhs's own CWBVH traversal of the
-//! same rays with its bare `f32` Möller-Trumbore triangle test, so the overhead of our
-//! layers shows as a ratio; and the process's peak memory per triangle.
+//! For one model it reports: import time; mesh build time (BVH and all) at 1 and 2
+//! threads with our builder and with obvhs's PLOC builder; Mrays/s of our closest-hit
+//! query at 1 and 2 threads for two ray sets, and beside them, in the same run,
+//! obvhs's own CWBVH (its builder, its traversal) of the same rays with its bare `f32`
+//! Möller-Trumbore triangle test, so the cost of our layers shows as a ratio; the
+//! process's peak memory per triangle while importing and building; and the memory
+//! the built mesh holds per triangle.
 //!
 //! Ray sets (fixed, seeded):
 //! - camera: 1024 x 1024 pinhole, one ray per pixel centre, vertical field of view 40
@@ -22,6 +24,7 @@ use obvhs::ray::{Ray as Ray32, RayHit};
 use obvhs::triangle::Triangle;
 use rayon::prelude::*;
 use rt_geom::Mesh;
+use rt_geom::mesh::BvhKind;
 use rt_math::{DVec3, Ray};
 use rt_scene::{ImportOptions, load_mesh};
 use std::path::Path;
@@ -118,29 +121,37 @@ fn main() {
     // Peak memory of reading and building the mesh, before anything else is allocated.
     let rss_mesh = peak_rss_bytes().unwrap_or(0);
 
-    // Build time alone: rebuild from the mesh's own points and triangles, at 1 and 2
-    // threads (obvhs's builder runs its sort on the rayon pool where it can).
+    // Build time alone: rebuild from the mesh's own points and triangles with our
+    // builder and with obvhs's, at 1 and 2 threads (obvhs's PLOC runs on the rayon pool
+    // where it can); the best of three runs each.
     let mut build_times = Vec::new();
-    for threads in [1, 2] {
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .unwrap();
-        let t = pool.install(|| {
-            let mut b = rt_geom::MeshBuilder::new();
-            for (i, p) in mesh.points().iter().enumerate() {
-                b.add_point(i, *p).unwrap();
-            }
-            for i in 0..n {
-                b.add_triangle(mesh.triangle(i)).unwrap();
-            }
-            let start = Instant::now();
-            let built = b.build().unwrap();
-            let t = start.elapsed();
-            assert_eq!(built.triangle_count(), n);
-            t
-        });
-        build_times.push(t);
+    for kind in [BvhKind::Wide, BvhKind::Ploc] {
+        for threads in [1, 2] {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            let best = (0..3)
+                .map(|_| {
+                    pool.install(|| {
+                        let mut b = rt_geom::MeshBuilder::new().with_bvh(kind);
+                        for (i, p) in mesh.points().iter().enumerate() {
+                            b.add_point(i, *p).unwrap();
+                        }
+                        for i in 0..n {
+                            b.add_triangle(mesh.triangle(i)).unwrap();
+                        }
+                        let start = Instant::now();
+                        let built = b.build().unwrap();
+                        let t = start.elapsed();
+                        assert_eq!(built.triangle_count(), n);
+                        t
+                    })
+                })
+                .min()
+                .unwrap();
+            build_times.push(best);
+        }
     }
 
     let bounds = mesh.bounds();
@@ -172,10 +183,12 @@ fn main() {
         .collect();
 
     println!(
-        "model {path}: {n} triangles, import {:.3} s, BVH build {:.3} s (1 thread) / {:.3} s (2 threads)",
+        "model {path}: {n} triangles, import {:.3} s\n  mesh build (BVH and all): ours {:.3} s (1 thread) / {:.3} s (2 threads), with obvhs's PLOC builder {:.3} s / {:.3} s",
         import_time.as_secs_f64(),
         build_times[0].as_secs_f64(),
-        build_times[1].as_secs_f64()
+        build_times[1].as_secs_f64(),
+        build_times[2].as_secs_f64(),
+        build_times[3].as_secs_f64()
     );
     for (name, rays) in &sets {
         for threads in [1, 2] {
@@ -201,5 +214,10 @@ fn main() {
         rss_mesh as f64 / 1048576.0,
         (rss_mesh.saturating_sub(rss_before)) as f64 / n as f64,
         rss_before as f64 / 1048576.0
+    );
+    println!(
+        "  memory the built mesh holds (arrays and BVH): {:.1} MiB, {:.0} bytes per triangle",
+        mesh.heap_bytes() as f64 / 1048576.0,
+        mesh.heap_bytes() as f64 / n as f64
     );
 }

@@ -361,7 +361,7 @@ impl MeshBuilder {
             self.triangle_faces,
             tags,
             self.face_count,
-            self.bvh.unwrap_or(BvhKind::Cwbvh),
+            self.bvh.unwrap_or(BvhKind::Wide),
         ))
     }
 }

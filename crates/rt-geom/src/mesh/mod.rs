@@ -31,7 +31,6 @@ pub use builder::{MeshBuilder, MeshError};
 use crate::bvh::Bvh;
 use crate::{Aabb, Hit, SurfaceTag};
 use rt_math::{DVec3, Ray};
-use std::collections::HashMap;
 use std::fmt;
 use triangle::{WatertightRay, closest_point, triangle_normal};
 
@@ -66,7 +65,9 @@ pub struct TriangleHit {
 pub struct Mesh {
     points: Vec<DVec3>,
     normals: Option<Vec<DVec3>>,
-    /// Per triangle, in BVH order: the corner positions (the traversal's hot data),
+    /// Per triangle, in BVH order: the corner positions (the traversal's hot data; read
+    /// through the point indices instead, they would save 72 of the mesh's about 110
+    /// bytes per triangle, but closest-hit throughput on the dragon dropped by 10%),
     /// the point indices, the face it came from, and its tag.
     corners: Vec<[DVec3; 3]>,
     triangles: Vec<[u32; 3]>,
@@ -121,19 +122,16 @@ impl Mesh {
         // Triangles are still in the order faces were added: the first is face 0's.
         let interior_tag = tags.first().copied().unwrap_or_default();
         let corners_of = |t: &[u32; 3]| t.map(|i| points[i as usize]);
-        let boxes: Vec<Aabb> = triangles
-            .iter()
-            .map(|t| {
-                let [a, b, c] = corners_of(t);
-                Aabb::from_corners(a.min(b).min(c), a.max(b).max(c))
-            })
-            .collect();
-        let (bvh, order) = Bvh::build(&boxes, kind);
-        let order: Vec<usize> = order.into_iter().map(|i| i as usize).collect();
-        let triangles: Vec<[u32; 3]> = order.iter().map(|&i| triangles[i]).collect();
+        let box_of = |i: usize| {
+            let [a, b, c] = corners_of(&triangles[i]);
+            Aabb::from_corners(a.min(b).min(c), a.max(b).max(c))
+        };
+        let (bvh, order) = Bvh::build(triangles.len(), box_of, kind);
+        let triangles: Vec<[u32; 3]> = order.iter().map(|&i| triangles[i as usize]).collect();
+        let faces = order.iter().map(|&i| faces[i as usize]).collect();
+        let tags = order.iter().map(|&i| tags[i as usize]).collect();
+        drop(order);
         let corners = triangles.iter().map(corners_of).collect();
-        let faces = order.iter().map(|&i| faces[i]).collect();
-        let tags = order.iter().map(|&i| tags[i]).collect();
         let b = bvh.bounds();
         let size = b
             .min
@@ -341,6 +339,18 @@ impl Mesh {
         self.closed
     }
 
+    /// The heap memory the mesh holds (its arrays and its BVH), in bytes.
+    pub fn heap_bytes(&self) -> usize {
+        let vec3 = size_of::<DVec3>();
+        self.points.capacity() * vec3
+            + self.normals.as_ref().map_or(0, |n| n.capacity() * vec3)
+            + self.corners.capacity() * 3 * vec3
+            + self.triangles.capacity() * size_of::<[u32; 3]>()
+            + self.faces.capacity() * size_of::<u32>()
+            + self.tags.capacity() * size_of::<SurfaceTag>()
+            + self.bvh.heap_bytes()
+    }
+
     /// The number of triangles (a quad counts two, a pentagon three).
     pub fn triangle_count(&self) -> usize {
         self.triangles.len()
@@ -421,13 +431,15 @@ pub enum Crossings {
 
 /// True if every directed edge appears once and its reverse once.
 fn is_closed(triangles: &[[u32; 3]]) -> bool {
-    let mut edges: HashMap<(u32, u32), u32> = HashMap::with_capacity(3 * triangles.len());
-    for t in triangles {
-        for k in 0..3 {
-            *edges.entry((t[k], t[(k + 1) % 3])).or_insert(0) += 1;
-        }
-    }
-    edges
+    // Every directed edge once, and its reverse once: sort the directed edges (8 bytes
+    // each, a third of what a hash map of them takes) and look each reverse up.
+    let mut edges: Vec<u64> = triangles
         .iter()
-        .all(|(&(a, b), &n)| n == 1 && edges.get(&(b, a)) == Some(&1))
+        .flat_map(|t| (0..3).map(move |k| u64::from(t[k]) << 32 | u64::from(t[(k + 1) % 3])))
+        .collect();
+    edges.sort_unstable();
+    edges.windows(2).all(|w| w[0] != w[1])
+        && edges
+            .iter()
+            .all(|&e| edges.binary_search(&e.rotate_left(32)).is_ok())
 }

@@ -29,13 +29,16 @@ use rt_math::{DVec3, Ray};
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct WatertightRay {
     origin: DVec3,
-    /// The axes of the sheared frame: `kz` is the direction's largest component.
-    kx: usize,
-    ky: usize,
-    kz: usize,
-    /// The shear `d[kx] / d[kz]`, `d[ky] / d[kz]` and the scale `1 / d[kz]`.
-    sx: f64,
-    sy: f64,
+    /// The sheared frame as three rows: with axes `kx`, `ky`, `kz` (`kz` the
+    /// direction's largest component) and the shear `sx = d[kx] / d[kz]`, `sy = d[ky]
+    /// / d[kz]`, the rows are `e[kx] - sx e[kz]`, `e[ky] - sy e[kz]` and `e[kz]`, so a
+    /// dot product with them computes `p[kx] - sx p[kz]` with the same two roundings
+    /// as the paper's formula (the terms with zero weight are exact), without
+    /// indexing by a ray-dependent axis.
+    row_x: DVec3,
+    row_y: DVec3,
+    row_z: DVec3,
+    /// The scale `1 / d[kz]`.
     sz: f64,
 }
 
@@ -72,13 +75,13 @@ impl WatertightRay {
         if d[kz] < 0.0 {
             std::mem::swap(&mut kx, &mut ky);
         }
+        let unit = |k: usize| DVec3::AXES[k];
+        let (sx, sy) = (d[kx] / d[kz], d[ky] / d[kz]);
         Self {
             origin: ray.origin,
-            kx,
-            ky,
-            kz,
-            sx: d[kx] / d[kz],
-            sy: d[ky] / d[kz],
+            row_x: unit(kx) - sx * unit(kz),
+            row_y: unit(ky) - sy * unit(kz),
+            row_z: unit(kz),
             sz: 1.0 / d[kz],
         }
     }
@@ -88,8 +91,7 @@ impl WatertightRay {
     #[inline(always)]
     fn project(&self, v: DVec3) -> (f64, f64, f64) {
         let p = v - self.origin;
-        let z = p[self.kz];
-        (p[self.kx] - self.sx * z, p[self.ky] - self.sy * z, z)
+        (p.dot(self.row_x), p.dot(self.row_y), p.dot(self.row_z))
     }
 
     /// The crossing of the ray with triangle `(a, b, c)` with `t_min < t < t_max`, if

@@ -1,0 +1,609 @@
+//! Our builder of obvhs's compressed 8-wide BVH layout ([`CwBvh`], described in
+//! `wide.rs`): top-down, binned surface-area heuristic, writing the wide nodes
+//! directly, with no binary tree in between.
+//!
+//! obvhs's own builder (PLOC, then a BVH2 of `2n - 1` nodes, then a conversion) needs
+//! some 250 bytes per primitive while it runs; this one needs the input boxes, one
+//! index per primitive and the output (about 90 bytes per primitive at its peak for a
+//! triangle mesh), and for the meshes measured here it is faster and its trees are
+//! traversed faster (figures in the issue notes and `cargo xtask bench-meshes`).
+//!
+//! # The method
+//!
+//! A node's primitives are split in two by the best of the planes between 16 bins
+//! along each axis of the centroids' box, by the surface-area heuristic (Wald,
+//! "On fast Construction of SAH-based Bounding Volume Hierarchies", IEEE RT 2007); the
+//! child with the largest surface area is split again, until the node has eight
+//! children or every child has at most three primitives (the most a CWBVH leaf holds)
+//! — the way Embree builds wide trees (Wald et al., "Embree: A Kernel Framework for
+//! Efficient CPU Ray Tracing", SIGGRAPH 2014). Children of three primitives or fewer
+//! become leaves, the others nodes, built the same way. Primitives whose centroids
+//! coincide are split by count. Below depth [`SAH_DEPTH`] splits are by count at the
+//! median, so no input can make the tree deeper than [`crate::wide::MAX_DEPTH`].
+//!
+//! # Conservative quantisation
+//!
+//! Child boxes are stored as bytes relative to the node's low corner `p` in steps of
+//! a power of two `2^(e - 127)` per axis (the smallest with `255` steps covering the
+//! node). Box corners, `p` and the step are `f32`, so `(corner - p) / step` computed
+//! in `f64` errs by far less than an `f32` ulp, and its floor (low planes) and ceiling
+//! (high planes) enclose the box; only the traversal's own rounding remains, which
+//! `bvh.rs` pads for.
+//!
+//! The build is deterministic: the same boxes give the same tree, whatever the number
+//! of threads the binning of large runs is spread over.
+
+use obvhs::aabb::Aabb as Aabb32;
+use obvhs::cwbvh::CwBvh;
+use obvhs::cwbvh::node::CwBvhNode;
+use rayon::prelude::*;
+use rt_math::Vec3A;
+
+/// A primitive's box in the BVH's frame, rounded outward to `f32`.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Box32 {
+    pub(crate) min: [f32; 3],
+    pub(crate) max: [f32; 3],
+}
+
+impl Box32 {
+    const EMPTY: Box32 = Box32 {
+        min: [f32::INFINITY; 3],
+        max: [f32::NEG_INFINITY; 3],
+    };
+
+    // Boxes and centroids are never NaN, so plain comparisons (one instruction each)
+    // serve for `min` and `max`.
+    #[inline]
+    fn grow(&mut self, other: &Box32) {
+        for a in 0..3 {
+            let (lo, hi) = (self.min[a], self.max[a]);
+            self.min[a] = if other.min[a] < lo { other.min[a] } else { lo };
+            self.max[a] = if other.max[a] > hi { other.max[a] } else { hi };
+        }
+    }
+
+    #[inline]
+    fn grow_point(&mut self, p: [f32; 3]) {
+        self.grow(&Box32 { min: p, max: p });
+    }
+
+    /// Twice the centroid (the factor does not matter for binning).
+    #[inline]
+    fn centroid2(&self) -> [f32; 3] {
+        [0, 1, 2].map(|a| self.min[a] + self.max[a])
+    }
+
+    /// Half the surface area (0 for an empty box).
+    #[inline]
+    fn half_area(&self) -> f32 {
+        let d = [0, 1, 2].map(|a| (self.max[a] - self.min[a]).max(0.0));
+        d[0] * d[1] + d[1] * d[2] + d[2] * d[0]
+    }
+}
+
+/// A primitive's box with its input index. The builder partitions these records
+/// themselves (not indices to them), so every pass reads memory front to back.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Prim {
+    pub(crate) bounds: Box32,
+    pub(crate) index: u32,
+}
+
+/// Below this depth every split is a median split by count.
+const SAH_DEPTH: usize = 30;
+const BINS: usize = 16;
+/// Runs of at least this many primitives are binned on several threads.
+const PARALLEL_BINNING: usize = 1 << 16;
+/// Inner children holding at least this many primitives in all are built on several
+/// threads.
+const PARALLEL_SUBTREES: usize = 1 << 14;
+/// The most primitives a CWBVH leaf holds.
+const LEAF_MAX: usize = 3;
+
+/// A run of the index array with the bounds of its boxes and centroids.
+#[derive(Clone, Copy, Debug)]
+struct Run {
+    begin: usize,
+    end: usize,
+    bounds: Box32,
+    centroids: Box32,
+}
+
+impl Run {
+    fn len(&self) -> usize {
+        self.end - self.begin
+    }
+}
+
+struct Builder<'a> {
+    /// The primitives of the subtree being built; runs index into this slice.
+    prims: &'a mut [Prim],
+    nodes: Vec<CwBvhNode>,
+    /// The primitives in leaf order (the tree's primitive numbering).
+    order: Vec<u32>,
+    /// Subtrees of this many primitives or more are built in parallel.
+    parallel_subtrees: usize,
+}
+
+/// Builds the tree over `prims` (all boxes non-empty and finite).
+pub(crate) fn build(prims: Vec<Prim>) -> CwBvh {
+    build_with(prims, PARALLEL_SUBTREES)
+}
+
+fn build_with(mut prims: Vec<Prim>, parallel_subtrees: usize) -> CwBvh {
+    let n = prims.len();
+    if n == 0 {
+        return CwBvh {
+            nodes: Vec::new(),
+            primitive_indices: Vec::new(),
+            total_aabb: Aabb32::empty(),
+            exact_node_aabbs: None,
+            uses_spatial_splits: false,
+        };
+    }
+    let mut all = Run {
+        begin: 0,
+        end: n,
+        bounds: Box32::EMPTY,
+        centroids: Box32::EMPTY,
+    };
+    for p in &prims {
+        all.bounds.grow(&p.bounds);
+        all.centroids.grow_point(p.bounds.centroid2());
+    }
+    let mut builder = Builder {
+        prims: &mut prims,
+        // A wide node per about five primitives is typical; the vector grows if not.
+        nodes: Vec::with_capacity(n / 5 + 1),
+        order: Vec::with_capacity(n),
+        parallel_subtrees,
+    };
+    builder.nodes.push(CwBvhNode::default());
+    if n <= LEAF_MAX {
+        builder.node(0, vec_of(all), 1);
+    } else {
+        builder.build_node(0, all, 1);
+    }
+    let Builder { nodes, order, .. } = builder;
+    let b = all.bounds;
+    CwBvh {
+        nodes,
+        primitive_indices: order,
+        total_aabb: Aabb32::new(Vec3A::from(b.min), Vec3A::from(b.max)),
+        exact_node_aabbs: None,
+        uses_spatial_splits: false,
+    }
+}
+
+fn vec_of(run: Run) -> Children {
+    let mut c = Children::default();
+    c.push(run);
+    c
+}
+
+/// Up to eight child runs.
+#[derive(Default)]
+struct Children {
+    runs: [Option<Run>; 8],
+    len: usize,
+}
+
+impl Children {
+    fn push(&mut self, run: Run) {
+        self.runs[self.len] = Some(run);
+        self.len += 1;
+    }
+
+    fn iter(&self) -> impl Iterator<Item = Run> + '_ {
+        self.runs[..self.len].iter().flatten().copied()
+    }
+}
+
+impl Builder<'_> {
+    /// Splits `run` into up to eight children and writes node `index` over them.
+    fn build_node(&mut self, index: usize, run: Run, depth: usize) {
+        let mut children = vec_of(run);
+        while children.len < 8 {
+            // The splittable child with the largest area (with the most primitives,
+            // below the SAH depth, so that each level at least halves the count).
+            let median = depth >= SAH_DEPTH;
+            let key = |r: &Run| {
+                if median {
+                    r.len() as f32
+                } else {
+                    r.bounds.half_area()
+                }
+            };
+            let pick = (0..children.len)
+                .filter_map(|k| children.runs[k].map(|r| (k, r)))
+                .filter(|(_, r)| r.len() > LEAF_MAX)
+                .max_by(|(_, a), (_, b)| key(a).total_cmp(&key(b)));
+            let Some((k, r)) = pick else { break };
+            let (left, right) = self.split(r, median);
+            children.runs[k] = Some(left);
+            children.push(right);
+        }
+        self.node(index, children, depth);
+    }
+
+    /// Writes node `index` over `children`, then builds the inner ones.
+    fn node(&mut self, index: usize, children: Children, depth: usize) {
+        let mut bounds = Box32::EMPTY;
+        for c in children.iter() {
+            bounds.grow(&c.bounds);
+        }
+        let p = bounds.min;
+        let mut e = [0u8; 3];
+        let mut step = [0.0f64; 3];
+        for a in 0..3 {
+            let need = (f64::from(bounds.max[a]) - f64::from(p[a])) / 255.0;
+            // The smallest power of two at or above `need`, as a biased exponent.
+            let x = crate::bvh::f32_up(need);
+            let bits = x.to_bits();
+            let mut biased = bits >> 23;
+            if bits & 0x7f_ffff != 0 {
+                biased += 1;
+            }
+            let biased = biased.clamp(1, 254);
+            e[a] = biased as u8;
+            step[a] = f64::from(f32::from_bits(biased << 23));
+        }
+        let mut node = CwBvhNode {
+            p: p.into(),
+            e,
+            imask: 0,
+            child_base_idx: self.nodes.len() as u32,
+            primitive_base_idx: self.order.len() as u32,
+            ..CwBvhNode::default()
+        };
+        let mut inner = Vec::new();
+        let mut leaf_offset = 0u8;
+        for (slot, c) in children.iter().enumerate() {
+            let q = |v: f32, a: usize, up: bool| {
+                let x = (f64::from(v) - f64::from(p[a])) / step[a];
+                let x = if up { x.ceil() } else { x.floor() };
+                x.clamp(0.0, 255.0) as u8
+            };
+            node.child_min_x[slot] = q(c.bounds.min[0], 0, false);
+            node.child_min_y[slot] = q(c.bounds.min[1], 1, false);
+            node.child_min_z[slot] = q(c.bounds.min[2], 2, false);
+            node.child_max_x[slot] = q(c.bounds.max[0], 0, true);
+            node.child_max_y[slot] = q(c.bounds.max[1], 1, true);
+            node.child_max_z[slot] = q(c.bounds.max[2], 2, true);
+            if c.len() <= LEAF_MAX {
+                let unary = [0, 0b0010_0000, 0b0110_0000, 0b1110_0000][c.len()];
+                node.child_meta[slot] = leaf_offset | unary;
+                leaf_offset += c.len() as u8;
+                self.order
+                    .extend(self.prims[c.begin..c.end].iter().map(|p| p.index));
+            } else {
+                node.imask |= 1 << slot;
+                node.child_meta[slot] = (24 + slot as u8) | 0b0010_0000;
+                inner.push(c);
+            }
+        }
+        let first = self.nodes.len();
+        self.nodes.resize(first + inner.len(), CwBvhNode::default());
+        self.nodes[index] = node;
+        let total: usize = inner.iter().map(Run::len).sum();
+        if total < self.parallel_subtrees {
+            for (k, c) in inner.into_iter().enumerate() {
+                self.build_node(first + k, c, depth + 1);
+            }
+        } else {
+            self.build_in_parallel(first, &inner, depth + 1);
+        }
+    }
+
+    /// Builds the subtrees of the inner children `inner` (whose roots go to nodes
+    /// `first..`) on several threads, each into its own arrays, then appends them in
+    /// order with their indices moved: exactly the arrays the one-thread recursion
+    /// writes, which appends each subtree in full before the next.
+    fn build_in_parallel(&mut self, first: usize, inner: &[Run], depth: usize) {
+        // The children's runs are disjoint; cut the slice into them, in order.
+        let mut order: Vec<usize> = (0..inner.len()).collect();
+        order.sort_by_key(|&k| inner[k].begin);
+        let mut parts: Vec<Option<(&mut [Prim], Run)>> = inner.iter().map(|_| None).collect();
+        let mut rest: &mut [Prim] = self.prims;
+        let mut offset = 0;
+        for &k in &order {
+            let r = inner[k];
+            let tail = std::mem::take(&mut rest);
+            let (_, tail) = tail.split_at_mut(r.begin - offset);
+            let (part, tail) = tail.split_at_mut(r.len());
+            rest = tail;
+            offset = r.end;
+            let local = Run {
+                begin: 0,
+                end: r.len(),
+                ..r
+            };
+            parts[k] = Some((part, local));
+        }
+        let built: Vec<(Vec<CwBvhNode>, Vec<u32>)> = parts
+            .into_par_iter()
+            .flatten()
+            .map(|(prims, run)| {
+                let mut sub = Builder {
+                    prims,
+                    nodes: vec![CwBvhNode::default()],
+                    order: Vec::with_capacity(run.len()),
+                    parallel_subtrees: self.parallel_subtrees,
+                };
+                sub.build_node(0, run, depth);
+                (sub.nodes, sub.order)
+            })
+            .collect();
+        for (k, (nodes, order)) in built.into_iter().enumerate() {
+            // Local node `j >= 1` goes to `base + j - 1`, local node 0 to its slot.
+            let base = (self.nodes.len() - 1) as u32;
+            let primitive_offset = self.order.len() as u32;
+            for (j, mut node) in nodes.into_iter().enumerate() {
+                node.child_base_idx += base;
+                node.primitive_base_idx += primitive_offset;
+                if j == 0 {
+                    self.nodes[first + k] = node;
+                } else {
+                    self.nodes.push(node);
+                }
+            }
+            self.order.extend_from_slice(&order);
+        }
+    }
+
+    /// Splits a run of more than one primitive in two non-empty runs.
+    fn split(&mut self, run: Run, median: bool) -> (Run, Run) {
+        let c = run.centroids;
+        let extent = [0, 1, 2].map(|a| c.max[a] - c.min[a]);
+        let plane = if median || extent.iter().all(|&d| !(d > 0.0)) {
+            None
+        } else {
+            self.best_plane(&run, extent)
+        };
+        match plane {
+            Some((axis, bin)) => {
+                let k = bin_scale(extent[axis]);
+                let lo = c.min[axis];
+                partition(self.prims, run, |p| {
+                    bin_of(p.bounds.centroid2()[axis], lo, k) < bin
+                })
+            }
+            None => {
+                // By count: the median along the longest centroid axis (or any, if
+                // the centroids coincide).
+                let axis = (0..3)
+                    .max_by(|&a, &b| extent[a].total_cmp(&extent[b]))
+                    .unwrap_or(0);
+                let slice = &mut self.prims[run.begin..run.end];
+                let half = slice.len() / 2;
+                slice.select_nth_unstable_by(half, |p, q| {
+                    let (cp, cq) = (p.bounds.centroid2()[axis], q.bounds.centroid2()[axis]);
+                    cp.total_cmp(&cq).then(p.index.cmp(&q.index))
+                });
+                let mid = run.begin + half;
+                (self.run(run.begin, mid), self.run(mid, run.end))
+            }
+        }
+    }
+
+    /// The bounds of a run of the index array.
+    fn run(&self, begin: usize, end: usize) -> Run {
+        let mut r = Run {
+            begin,
+            end,
+            bounds: Box32::EMPTY,
+            centroids: Box32::EMPTY,
+        };
+        for p in &self.prims[begin..end] {
+            let b = &p.bounds;
+            r.bounds.grow(b);
+            r.centroids.grow_point(b.centroid2());
+        }
+        r
+    }
+
+    /// The axis and first right-hand bin of the cheapest SAH plane, or `None` if no
+    /// plane separates the centroids.
+    fn best_plane(&self, run: &Run, extent: [f32; 3]) -> Option<(usize, usize)> {
+        let scale = extent.map(bin_scale);
+        let lo = run.centroids.min;
+        let bin_chunk = |prims: &[Prim]| {
+            let mut bins = [[(Box32::EMPTY, 0u32); BINS]; 3];
+            for p in prims {
+                let b = &p.bounds;
+                let c = b.centroid2();
+                for a in 0..3 {
+                    if extent[a] > 0.0 {
+                        let bin = &mut bins[a][bin_of(c[a], lo[a], scale[a])];
+                        bin.0.grow(b);
+                        bin.1 += 1;
+                    }
+                }
+            }
+            bins
+        };
+        let prims = &self.prims[run.begin..run.end];
+        // Large runs are binned in parallel. Bin boxes merge by `min` and `max` and
+        // counts by sums, all exact, so the result does not depend on the chunking or
+        // the thread count.
+        let bins = if prims.len() >= PARALLEL_BINNING {
+            prims
+                .par_chunks(PARALLEL_BINNING / 4)
+                .map(bin_chunk)
+                .reduce_with(|mut x, y| {
+                    for a in 0..3 {
+                        for k in 0..BINS {
+                            x[a][k].0.grow(&y[a][k].0);
+                            x[a][k].1 += y[a][k].1;
+                        }
+                    }
+                    x
+                })
+                .unwrap_or_else(|| bin_chunk(&[]))
+        } else {
+            bin_chunk(prims)
+        };
+        let mut best: Option<(f32, usize, usize)> = None;
+        for a in 0..3 {
+            if !(extent[a] > 0.0) {
+                continue;
+            }
+            // Costs of the planes before bins 1..BINS: right-hand sweep first.
+            let mut right_cost = [0.0f32; BINS];
+            let (mut acc, mut count) = (Box32::EMPTY, 0u32);
+            for bin in (1..BINS).rev() {
+                acc.grow(&bins[a][bin].0);
+                count += bins[a][bin].1;
+                right_cost[bin] = if count > 0 {
+                    acc.half_area() * count as f32
+                } else {
+                    f32::NAN
+                };
+            }
+            let (mut acc, mut count) = (Box32::EMPTY, 0u32);
+            for bin in 1..BINS {
+                acc.grow(&bins[a][bin - 1].0);
+                count += bins[a][bin - 1].1;
+                let cost = acc.half_area() * count as f32 + right_cost[bin];
+                // Both sides non-empty (an empty side makes the cost NaN or leaves
+                // the count at zero).
+                if count > 0 && cost.is_finite() && best.is_none_or(|(c, _, _)| cost < c) {
+                    best = Some((cost, a, bin));
+                }
+            }
+        }
+        best.map(|(_, a, bin)| (a, bin))
+    }
+}
+
+/// The factor mapping a centroid offset to a bin.
+fn bin_scale(extent: f32) -> f32 {
+    BINS as f32 * (1.0 - 1e-6) / extent
+}
+
+#[inline]
+fn bin_of(c: f32, lo: f32, scale: f32) -> usize {
+    (((c - lo) * scale) as usize).min(BINS - 1)
+}
+
+/// Moves the primitives of `run` for which `left` holds to its front; returns the two
+/// runs, with their bounds (found on the way).
+fn partition(prims: &mut [Prim], run: Run, left: impl Fn(&Prim) -> bool) -> (Run, Run) {
+    let empty = |begin, end| Run {
+        begin,
+        end,
+        bounds: Box32::EMPTY,
+        centroids: Box32::EMPTY,
+    };
+    let (mut l, mut r) = (empty(run.begin, run.begin), empty(run.begin, run.end));
+    for k in run.begin..run.end {
+        let p = prims[k];
+        let side = if left(&p) {
+            prims.swap(l.end, k);
+            l.end += 1;
+            &mut l
+        } else {
+            &mut r
+        };
+        side.bounds.grow(&p.bounds);
+        side.centroids.grow_point(p.bounds.centroid2());
+    }
+    r.begin = l.end;
+    (l, r)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Random small boxes (a seeded generator, so every run builds the same input).
+    fn boxes(n: usize) -> Vec<Prim> {
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 40) as f32 / (1u64 << 24) as f32 * 2.0 - 1.0
+        };
+        (0..n)
+            .map(|i| {
+                let c = [next(), next(), next()];
+                let h = 0.01 * (next() + 1.0) + 1e-5;
+                Prim {
+                    bounds: Box32 {
+                        min: c.map(|x| x - h),
+                        max: c.map(|x| x + h),
+                    },
+                    index: i as u32,
+                }
+            })
+            .collect()
+    }
+
+    #[test]
+    fn the_tree_does_not_depend_on_threads_or_on_building_in_parallel() {
+        let prims = boxes(60_000);
+        let sequential = build_with(prims.clone(), usize::MAX);
+        let pool = |threads| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap()
+        };
+        for threads in [1, 3] {
+            let parallel = pool(threads).install(|| build_with(prims.clone(), 1000));
+            assert!(parallel.nodes == sequential.nodes, "{threads} threads");
+            assert_eq!(parallel.primitive_indices, sequential.primitive_indices);
+        }
+    }
+
+    #[test]
+    fn every_primitive_sits_in_one_leaf_whose_boxes_enclose_it() {
+        let prims = boxes(5_000);
+        let bvh = build(prims.clone());
+        let mut seen = vec![0u32; prims.len()];
+        // Walk the tree with the dequantised boxes of each node's children.
+        let mut stack = vec![0usize];
+        while let Some(index) = stack.pop() {
+            let node = &bvh.nodes[index];
+            let step = node
+                .e
+                .map(|e| f64::from(f32::from_bits(u32::from(e) << 23)));
+            for slot in 0..8 {
+                let meta = node.child_meta[slot];
+                if meta == 0 {
+                    continue;
+                }
+                let q = [
+                    (node.child_min_x[slot], node.child_max_x[slot]),
+                    (node.child_min_y[slot], node.child_max_y[slot]),
+                    (node.child_min_z[slot], node.child_max_z[slot]),
+                ];
+                let plane = |a: usize, v: u8| f64::from(node.p[a]) + step[a] * f64::from(v);
+                let inside = |b: &Box32| {
+                    (0..3).all(|a| {
+                        plane(a, q[a].0) <= f64::from(b.min[a])
+                            && f64::from(b.max[a]) <= plane(a, q[a].1)
+                    })
+                };
+                if meta & 0b1_1000 == 0b1_1000 {
+                    let child = node.child_base_idx as usize
+                        + (u32::from(node.imask) & ((1u32 << slot) - 1)).count_ones() as usize;
+                    stack.push(child);
+                } else {
+                    let first = (node.primitive_base_idx + u32::from(meta & 0b1_1111)) as usize;
+                    for i in first..first + (meta >> 5).count_ones() as usize {
+                        let p = &prims[bvh.primitive_indices[i] as usize];
+                        assert!(inside(&p.bounds), "primitive {i} outside its leaf box");
+                        seen[p.index as usize] += 1;
+                    }
+                }
+            }
+        }
+        assert!(
+            seen.iter().all(|&n| n == 1),
+            "every primitive in exactly one leaf"
+        );
+    }
+}

@@ -1,0 +1,259 @@
+//! Our own traversal of obvhs's compressed 8-wide BVH layout ([`CwBvh`]).
+//!
+//! obvhs's traversal visits a node's children in the fixed order of the ray's octant
+//! and tests the primitives of every leaf child of a node before any of its inner
+//! children; its stack holds 32 groups. Here every hit child, leaf or inner, is put on
+//! a stack of `(child, entry distance)` sorted far to near, so the nearest child is
+//! visited first and an entry whose box starts beyond the best hit so far is dropped
+//! when it is popped (Wald et al., "Embree: A Kernel Framework for Efficient CPU Ray
+//! Tracing", SIGGRAPH 2014, §3.3, describe the same ordered wide traversal). Children
+//! are tested eight at a time by a slab test written as plain loops over `[f32; 8]`,
+//! which the compiler turns into SIMD.
+//!
+//! The layout (Ylitie, Karras, Laine, HPG 2017, as obvhs stores it): a node keeps its
+//! box's low corner `p`, a power-of-two scale per axis `2^(e - 127)`, and for each of
+//! its eight child slots the child box quantised to bytes, `p + scale * q`, rounded
+//! outward. `child_meta` tells inner children (`24 + slot`, the node index is
+//! `child_base_idx` plus the number of inner slots before it) from leaves (offset of
+//! the first primitive from `primitive_base_idx` in the low five bits, the count in
+//! unary in the high three), `0` for an empty slot.
+//!
+//! The ray is the conservative `f32` ray of [`crate::bvh`]: its origin is a little
+//! before every hit, so entry distances are clamped at zero, and its `tmax` is rounded
+//! up. Component inverses follow obvhs's `safe_inverse` (a component below
+//! `f32::EPSILON` in size is inverted as `±1 / f32::EPSILON`), whose effect on the
+//! boxes the padding of [`crate::bvh`] accounts for.
+
+use obvhs::cwbvh::CwBvh;
+use obvhs::cwbvh::node::CwBvhNode;
+use obvhs::ray::Ray as Ray32;
+use rt_math::Vec3A;
+
+/// The deepest tree traversed here (nested calls, one per few levels, take what the
+/// stack cannot hold); deeper trees are traversed as a BVH2.
+pub(crate) const MAX_DEPTH: usize = 64;
+
+/// A stack entry: an inner node (`code < LEAF`) or a leaf (`LEAF | first << 2 |
+/// count`), with the distance at which the ray enters its box.
+#[derive(Clone, Copy, Default)]
+struct Entry {
+    code: u32,
+    t: f32,
+}
+
+const LEAF: u32 = 1 << 31;
+
+/// The per-ray constants of the slab test.
+struct SlabRay {
+    origin: Vec3A,
+    inv: Vec3A,
+    negative: [bool; 3],
+}
+
+impl SlabRay {
+    fn new(ray: &Ray32) -> Self {
+        let d = ray.direction;
+        let inv = |x: f32| {
+            if x.abs() <= f32::EPSILON {
+                x.signum() / f32::EPSILON
+            } else {
+                1.0 / x
+            }
+        };
+        SlabRay {
+            origin: ray.origin,
+            inv: Vec3A::new(inv(d.x), inv(d.y), inv(d.z)),
+            negative: [d.x < 0.0, d.y < 0.0, d.z < 0.0],
+        }
+    }
+}
+
+#[inline(always)]
+fn max(a: f32, b: f32) -> f32 {
+    if a > b { a } else { b }
+}
+
+#[inline(always)]
+fn min(a: f32, b: f32) -> f32 {
+    if a < b { a } else { b }
+}
+
+/// The ray's entry distances into the eight child boxes of `node` within `[0, t_max]`,
+/// and the mask of the slots it hits (empty slots never are).
+#[inline(always)]
+fn child_entries(node: &CwBvhNode, ray: &SlabRay, t_max: f32) -> ([f32; 8], u32) {
+    let [ex, ey, ez] = node.e.map(|e| f32::from_bits(u32::from(e) << 23));
+    let extent = Vec3A::new(ex, ey, ez);
+    let scale = (extent * ray.inv).to_array();
+    let offset = ((Vec3A::from(node.p) - ray.origin) * ray.inv).to_array();
+    let planes = [
+        (&node.child_min_x, &node.child_max_x),
+        (&node.child_min_y, &node.child_max_y),
+        (&node.child_min_z, &node.child_max_z),
+    ];
+    let mut near = [0.0f32; 8];
+    let mut far = [t_max; 8];
+    for axis in 0..3 {
+        let (lo, hi) = planes[axis];
+        let (lo, hi) = if ray.negative[axis] {
+            (hi, lo)
+        } else {
+            (lo, hi)
+        };
+        let (s, o) = (scale[axis], offset[axis]);
+        for c in 0..8 {
+            near[c] = max(near[c], f32::from(lo[c]) * s + o);
+            far[c] = min(far[c], f32::from(hi[c]) * s + o);
+        }
+    }
+    let mut mask = 0u32;
+    for c in 0..8 {
+        mask |= u32::from(near[c] <= far[c]) << c;
+    }
+    (near, mask & nonempty_slots(node))
+}
+
+/// The mask of a node's non-empty child slots (non-zero `child_meta` bytes), without
+/// branches: the high bit of each byte of `high` is set where the byte is non-zero,
+/// and the multiplication gathers those bits into the top byte.
+#[inline(always)]
+fn nonempty_slots(node: &CwBvhNode) -> u32 {
+    const LOW7: u64 = 0x7f7f_7f7f_7f7f_7f7f;
+    let m = u64::from_le_bytes(node.child_meta);
+    let high = ((m & LOW7).wrapping_add(LOW7) | m) & !LOW7;
+    ((high >> 7).wrapping_mul(0x0102_0408_1020_4080) >> 56) as u32
+}
+
+/// The stack code of child slot `c` of `node` (which must not be empty).
+#[inline(always)]
+fn child_code(node: &CwBvhNode, c: usize) -> u32 {
+    let meta = u32::from(node.child_meta[c]);
+    if meta & 0b1_1000 == 0b1_1000 {
+        let slot = (meta & 0b1_1111) - 24;
+        node.child_base_idx + (u32::from(node.imask) & ((1u32 << slot) - 1)).count_ones()
+    } else {
+        let first = node.primitive_base_idx + (meta & 0b1_1111);
+        let count = (meta >> 5).count_ones();
+        LEAF | first << 2 | count
+    }
+}
+
+/// The primitives of a leaf code.
+#[inline(always)]
+fn leaf_range(code: u32) -> std::ops::Range<usize> {
+    let first = ((code & !LEAF) >> 2) as usize;
+    first..first + (code & 3) as usize
+}
+
+/// Closest-hit traversal: `test(i)` tests primitive `i` and returns the new `tmax`
+/// (`f32` in the frame) if it found a nearer hit, `None` otherwise.
+#[inline]
+pub(crate) fn closest_hit(bvh: &CwBvh, ray: &Ray32, mut test: impl FnMut(usize) -> Option<f32>) {
+    if !bvh.nodes.is_empty() {
+        let mut t_max = ray.tmax;
+        closest_from(bvh, &SlabRay::new(ray), 0, &mut t_max, &mut test);
+    }
+}
+
+/// The stack is small, so that setting it up costs little per ray; a traversal that
+/// would overflow it continues below the current node in a nested call.
+const STACK: usize = 32;
+
+/// [`closest_hit`] below node `root`, with the current `t_max`.
+fn closest_from(
+    bvh: &CwBvh,
+    slab: &SlabRay,
+    root: u32,
+    t_max: &mut f32,
+    test: &mut impl FnMut(usize) -> Option<f32>,
+) {
+    let mut stack = [Entry::default(); STACK];
+    let mut top = 0usize;
+    let mut current = Entry { code: root, t: 0.0 };
+    loop {
+        if current.t <= *t_max {
+            if current.code & LEAF != 0 {
+                for i in leaf_range(current.code) {
+                    if let Some(t) = test(i) {
+                        *t_max = t;
+                    }
+                }
+            } else if top + 8 > STACK {
+                closest_from(bvh, slab, current.code, t_max, test);
+            } else {
+                let node = &bvh.nodes[current.code as usize];
+                let (entries, mut mask) = child_entries(node, slab, *t_max);
+                // Push the hit children far to near (insertion into the sorted top of
+                // the stack), then continue with the nearest.
+                let base = top;
+                while mask != 0 {
+                    let c = mask.trailing_zeros() as usize;
+                    mask &= mask - 1;
+                    let entry = Entry {
+                        code: child_code(node, c),
+                        t: entries[c],
+                    };
+                    let mut j = top;
+                    while j > base && stack[j - 1].t < entry.t {
+                        stack[j] = stack[j - 1];
+                        j -= 1;
+                    }
+                    stack[j] = entry;
+                    top += 1;
+                }
+            }
+        }
+        if top == 0 {
+            return;
+        }
+        top -= 1;
+        current = stack[top];
+    }
+}
+
+/// Visits every primitive in a leaf whose box the ray crosses within `[0, tmax]`, in
+/// no particular order, until `visit` returns true; returns whether it did.
+#[inline]
+pub(crate) fn any_leaf(bvh: &CwBvh, ray: &Ray32, mut visit: impl FnMut(usize) -> bool) -> bool {
+    !bvh.nodes.is_empty() && any_from(bvh, &SlabRay::new(ray), ray.tmax, 0, &mut visit)
+}
+
+/// [`any_leaf`] below node `root`.
+fn any_from(
+    bvh: &CwBvh,
+    slab: &SlabRay,
+    t_max: f32,
+    root: u32,
+    visit: &mut impl FnMut(usize) -> bool,
+) -> bool {
+    let mut stack = [0u32; STACK];
+    let mut top = 0usize;
+    let mut current = root;
+    loop {
+        if current & LEAF != 0 {
+            for i in leaf_range(current) {
+                if visit(i) {
+                    return true;
+                }
+            }
+        } else if top + 8 > STACK {
+            if any_from(bvh, slab, t_max, current, visit) {
+                return true;
+            }
+        } else {
+            let node = &bvh.nodes[current as usize];
+            let (_, mut mask) = child_entries(node, slab, t_max);
+            while mask != 0 {
+                let c = mask.trailing_zeros() as usize;
+                mask &= mask - 1;
+                stack[top] = child_code(node, c);
+                top += 1;
+            }
+        }
+        if top == 0 {
+            return false;
+        }
+        top -= 1;
+        current = stack[top];
+    }
+}
