@@ -553,3 +553,40 @@ fn rays_at_box_boundaries_are_not_culled() {
         }
     }
 }
+
+/// A compact mesh answers every query exactly as the default layout does, in less
+/// memory.
+#[test]
+fn compact_meshes_give_the_same_hits_in_less_memory() {
+    let mut rng = Rng(0xc0de);
+    let icosphere = || polyhedra::icosphere(DVec3::ZERO, 1.0, 4).unwrap();
+    let (fast, compact) = (
+        icosphere().build().unwrap(),
+        icosphere().compact().build().unwrap(),
+    );
+    assert!(fast == compact, "the same points, triangles and tags");
+    assert!(
+        compact.heap_bytes() * 2 < fast.heap_bytes(),
+        "compact {} bytes, default {}",
+        compact.heap_bytes(),
+        fast.heap_bytes()
+    );
+    let mut hits = 0;
+    for _ in 0..20_000 {
+        let origin = rng.in_cube(2.0);
+        let ray = Ray::new(origin, rng.in_cube(1.0) - origin * rng.unit());
+        let (a, b) = (
+            fast.closest_triangle(&ray, 0.0, f64::INFINITY),
+            compact.closest_triangle(&ray, 0.0, f64::INFINITY),
+        );
+        assert_eq!(a, b);
+        hits += usize::from(a.is_some());
+        assert_eq!(
+            fast.any_hit(&ray, 0.0, 1.0),
+            compact.any_hit(&ray, 0.0, 1.0)
+        );
+        let p = rng.in_cube(1.2);
+        assert_eq!(fast.contains(p), compact.contains(p));
+    }
+    assert!(hits > 5_000, "only {hits} hits");
+}

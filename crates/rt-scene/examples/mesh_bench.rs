@@ -99,28 +99,45 @@ fn throughput(rays: &[Ray], threads: usize, trace: impl Fn(&Ray) -> bool + Sync)
     (rays.len() as f64 / best.as_secs_f64() / 1e6, hits)
 }
 
-fn peak_rss_bytes() -> Option<u64> {
+/// A line of `/proc/self/status` in bytes (`VmHWM`: peak resident set, `VmRSS`: now).
+fn status_bytes(key: &str) -> Option<u64> {
     let status = std::fs::read_to_string("/proc/self/status").ok()?;
-    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let line = status.lines().find(|l| l.starts_with(key))?;
     Some(line.split_whitespace().nth(1)?.parse::<u64>().ok()? * 1024)
+}
+
+/// Imports the model with a fresh peak-memory mark (Linux: writing 5 to
+/// `/proc/self/clear_refs` resets `VmHWM` to the current resident set); returns the
+/// mesh, the import time and the peak memory above the resident set before, in bytes.
+fn import_measured(path: &str, compact: bool) -> (Mesh, Duration, u64) {
+    // Freed memory goes back to the system only in part; measure from what is
+    // resident now.
+    let reset = std::fs::write("/proc/self/clear_refs", "5").is_ok();
+    let before = status_bytes("VmRSS:").unwrap_or(0);
+    let start = Instant::now();
+    let options = ImportOptions::default()
+        .with_skip_degenerate_faces(true)
+        .with_compact(compact);
+    let imported =
+        load_mesh(Path::new(path), &options).unwrap_or_else(|e| panic!("{}", e.one_line()));
+    let time = start.elapsed();
+    let peak = if reset {
+        status_bytes("VmHWM:").unwrap_or(0).saturating_sub(before)
+    } else {
+        0
+    };
+    (imported.mesh, time, peak)
 }
 
 fn main() {
     let path = std::env::args()
         .nth(1)
         .expect("usage: mesh_bench MODEL.ply[.gz]");
-    let rss_before = peak_rss_bytes().unwrap_or(0);
 
-    let start = Instant::now();
-    let options = ImportOptions::default().with_skip_degenerate_faces(true);
-    let imported =
-        load_mesh(Path::new(&path), &options).unwrap_or_else(|e| panic!("{}", e.one_line()));
-    let import_time = start.elapsed();
-    let mesh: Mesh = imported.mesh;
+    // Compact first, while the process is small; then the default layout.
+    let (compact, _, compact_peak) = import_measured(&path, true);
+    let (mesh, import_time, peak) = import_measured(&path, false);
     let n = mesh.triangle_count();
-    // Peak memory of reading and building the mesh, before anything else is allocated.
-    let rss_mesh = peak_rss_bytes().unwrap_or(0);
-
     // Build time alone: rebuild from the mesh's own points and triangles with our
     // builder and with obvhs's, at 1 and 2 threads (obvhs's PLOC runs on the rayon pool
     // where it can); the best of three runs each.
@@ -195,6 +212,9 @@ fn main() {
             let (ours, ours_hits) = throughput(rays, threads, |ray| {
                 mesh.closest_hit(ray, 0.0, f64::INFINITY).is_some()
             });
+            let (small, small_hits) = throughput(rays, threads, |ray| {
+                compact.closest_hit(ray, 0.0, f64::INFINITY).is_some()
+            });
             let (theirs, their_hits) = throughput(rays, threads, |ray| {
                 let o = ray.origin.as_vec3();
                 let d = ray.dir.as_vec3();
@@ -202,22 +222,21 @@ fn main() {
                 let mut hit = RayHit::none();
                 bare.ray_traverse(r32, &mut hit, |r, i| tris[i].intersect(r))
             });
+            assert_eq!(ours_hits, small_hits, "both layouts find the same hits");
             println!(
-                "  {name:<10} {threads} thread{}: ours {ours:7.2} Mrays/s, bare obvhs {theirs:7.2} Mrays/s, ratio {:.2} (hits {ours_hits} / {their_hits})",
+                "  {name:<10} {threads} thread{}: ours {ours:7.2} Mrays/s (compact {small:5.2}), bare obvhs {theirs:7.2} Mrays/s, ratio {:.2} (compact {:.2}) (hits {ours_hits} / {their_hits})",
                 if threads == 1 { " " } else { "s" },
-                ours / theirs
+                ours / theirs,
+                small / theirs
             );
         }
     }
+    let per = |bytes: u64| bytes as f64 / n as f64;
     println!(
-        "  peak memory while importing and building: {:.1} MiB, {:.0} bytes per triangle above the {:.1} MiB at start (includes the parser's buffers)",
-        rss_mesh as f64 / 1048576.0,
-        (rss_mesh.saturating_sub(rss_before)) as f64 / n as f64,
-        rss_before as f64 / 1048576.0
-    );
-    println!(
-        "  memory the built mesh holds (arrays and BVH): {:.1} MiB, {:.0} bytes per triangle",
-        mesh.heap_bytes() as f64 / 1048576.0,
-        mesh.heap_bytes() as f64 / n as f64
+        "  peak memory while importing and building: {:.0} bytes per triangle (compact {:.0}); held by the built mesh (arrays and BVH): {:.0} bytes per triangle (compact {:.0})",
+        per(peak),
+        per(compact_peak),
+        per(mesh.heap_bytes() as u64),
+        per(compact.heap_bytes() as u64),
     );
 }

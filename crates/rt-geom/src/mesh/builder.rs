@@ -2,8 +2,8 @@
 //! index (the original program's `AddPoint(index, x, y, z)` and `AddTriangle(a, b, c)`).
 //! Validation lives here, so a built [`Mesh`] never holds a face it cannot trace.
 
-use super::Mesh;
 use super::triangle::triangle_normal;
+use super::{Mesh, Parts};
 use crate::SurfaceTag;
 use crate::bvh::BvhKind;
 use rt_math::DVec3;
@@ -164,14 +164,20 @@ impl std::error::Error for MeshError {}
 #[derive(Clone, Debug, Default)]
 pub struct MeshBuilder {
     points: Vec<DVec3>,
-    normals: Vec<Option<DVec3>>,
-    /// Triangles as point indices, with their face and the face's own tag.
+    /// Unit normals by point, NaN where a point has none; empty until the first
+    /// normal is given (so a mesh without normals pays nothing for them).
+    normals: Vec<DVec3>,
+    normal_count: usize,
+    /// Triangles as point indices, with their face and the face's own tag (the
+    /// tags empty until the first face with a tag of its own).
     triangles: Vec<[u32; 3]>,
+    /// The face of each triangle; empty while every face is one triangle.
     triangle_faces: Vec<u32>,
     triangle_tags: Vec<Option<SurfaceTag>>,
     face_count: usize,
     tag: SurfaceTag,
     bvh: Option<BvhKind>,
+    compact: bool,
 }
 
 impl MeshBuilder {
@@ -183,6 +189,17 @@ impl MeshBuilder {
     /// Faces added without a tag of their own report `tag`.
     pub fn with_tag(mut self, tag: SurfaceTag) -> Self {
         self.tag = tag;
+        self
+    }
+
+    /// Builds a compact mesh: triangles keep only their point indices, so the mesh
+    /// holds about 45 bytes per triangle (BVH included) instead of about 120, for
+    /// about 5-10% lower ray throughput (corner positions are then read through the
+    /// indices instead of from a copy per triangle in BVH order; `cargo xtask
+    /// bench-meshes` measures both). Embree's `RTC_SCENE_FLAG_COMPACT` makes the same
+    /// trade.
+    pub fn compact(mut self) -> Self {
+        self.compact = true;
         self
     }
 
@@ -200,6 +217,13 @@ impl MeshBuilder {
     /// The number of faces accepted so far.
     pub fn face_count(&self) -> usize {
         self.face_count
+    }
+
+    /// Reserves room for `points` more points and `triangles` more triangles, so
+    /// that a mesh of known size is built without the slack of growing arrays.
+    pub fn reserve(&mut self, points: usize, triangles: usize) {
+        self.points.reserve_exact(points);
+        self.triangles.reserve_exact(triangles);
     }
 
     /// Adds point number `index`, which must be the next index (0, 1, 2, ...): the
@@ -243,7 +267,15 @@ impl MeshBuilder {
             return Err(MeshError::TooLarge);
         }
         self.points.push(point);
-        self.normals.push(normal);
+        match normal {
+            Some(n) => {
+                self.normals.resize(index, DVec3::NAN);
+                self.normals.push(n);
+                self.normal_count += 1;
+            }
+            None if !self.normals.is_empty() => self.normals.push(DVec3::NAN),
+            None => {}
+        }
         Ok(())
     }
 
@@ -327,8 +359,18 @@ impl MeshBuilder {
         for i in 1..p.len() - 1 {
             self.triangles
                 .push([points[0] as u32, points[i] as u32, points[i + 1] as u32]);
-            self.triangle_faces.push(face as u32);
-            self.triangle_tags.push(tag);
+            // Faces of one triangle each need no map (triangle `i` is face `i`)
+            // until the first polygon is split.
+            if points.len() > 3 && self.triangle_faces.is_empty() {
+                self.triangle_faces = (0..self.triangles.len() as u32 - 1).collect();
+            }
+            if !self.triangle_faces.is_empty() {
+                self.triangle_faces.push(face as u32);
+            }
+            if tag.is_some() || !self.triangle_tags.is_empty() {
+                self.triangle_tags.resize(self.triangles.len() - 1, None);
+                self.triangle_tags.push(tag);
+            }
         }
         self.face_count += 1;
         Ok(face)
@@ -340,28 +382,35 @@ impl MeshBuilder {
         if self.triangles.is_empty() {
             return Err(MeshError::Empty);
         }
-        let normals = if self.normals.iter().any(Option::is_some) {
-            let mut all = Vec::with_capacity(self.normals.len());
-            for (index, n) in self.normals.iter().enumerate() {
-                all.push(n.ok_or(MeshError::MissingNormal { index })?);
-            }
-            Some(all)
-        } else {
+        let normals = if self.normal_count == 0 {
             None
+        } else if self.normal_count < self.points.len() {
+            let index = self
+                .normals
+                .iter()
+                .position(|n| n.is_nan())
+                .unwrap_or(self.normals.len());
+            return Err(MeshError::MissingNormal { index });
+        } else {
+            Some(self.normals)
         };
-        let tags = self
-            .triangle_tags
-            .iter()
-            .map(|t| t.unwrap_or(self.tag))
-            .collect();
-        Ok(Mesh::from_parts(
-            self.points,
+        let tags = if self.triangle_tags.is_empty() {
+            None
+        } else {
+            let mut tags = self.triangle_tags;
+            tags.resize(self.triangles.len(), None);
+            Some(tags.into_iter().map(|t| t.unwrap_or(self.tag)).collect())
+        };
+        Ok(Mesh::from_parts(Parts {
+            points: self.points,
             normals,
-            self.triangles,
-            self.triangle_faces,
+            triangles: self.triangles,
+            faces: self.triangle_faces,
             tags,
-            self.face_count,
-            self.bvh.unwrap_or(BvhKind::Wide),
-        ))
+            tag: self.tag,
+            face_count: self.face_count,
+            kind: self.bvh.unwrap_or(BvhKind::Wide),
+            compact: self.compact,
+        }))
     }
 }

@@ -65,14 +65,17 @@ pub struct TriangleHit {
 pub struct Mesh {
     points: Vec<DVec3>,
     normals: Option<Vec<DVec3>>,
-    /// Per triangle, in BVH order: the corner positions (the traversal's hot data; read
-    /// through the point indices instead, they would save 72 of the mesh's about 110
-    /// bytes per triangle, but closest-hit throughput on the dragon dropped by 10%),
-    /// the point indices, the face it came from, and its tag.
+    /// Per triangle, in BVH order: the corner positions (the traversal's hot data, read
+    /// front to back; empty for a compact mesh, which reads them through the point
+    /// indices, see [`MeshBuilder::compact`]), the point indices, the face it came
+    /// from, and its tag.
     corners: Vec<[DVec3; 3]>,
     triangles: Vec<[u32; 3]>,
     faces: Vec<u32>,
     tags: Vec<SurfaceTag>,
+    /// The tag of every triangle when `tags` is empty (all faces share one tag, the
+    /// common case, which then costs nothing per triangle).
+    tag: SurfaceTag,
     /// The tag of the first face added, which [`Mesh::interior_tag`] reports.
     interior_tag: SurfaceTag,
     face_count: usize,
@@ -104,23 +107,44 @@ impl PartialEq for Mesh {
             && self.triangles == other.triangles
             && self.faces == other.faces
             && self.tags == other.tags
+            && (!self.tags.is_empty() || self.tag == other.tag)
     }
+}
+
+/// What [`MeshBuilder::build`] hands over: validated points and triangles (in the
+/// order faces were added), the face of each triangle (empty: triangle `i` is face
+/// `i`), their tags (`None`: all `tag`), and how to build.
+struct Parts {
+    points: Vec<DVec3>,
+    normals: Option<Vec<DVec3>>,
+    triangles: Vec<[u32; 3]>,
+    faces: Vec<u32>,
+    tags: Option<Vec<SurfaceTag>>,
+    tag: SurfaceTag,
+    face_count: usize,
+    kind: BvhKind,
+    compact: bool,
 }
 
 impl Mesh {
     /// Assembles a validated mesh: builds the BVH and stores the triangles in its order.
-    fn from_parts(
-        points: Vec<DVec3>,
-        normals: Option<Vec<DVec3>>,
-        triangles: Vec<[u32; 3]>,
-        faces: Vec<u32>,
-        tags: Vec<SurfaceTag>,
-        face_count: usize,
-        kind: BvhKind,
-    ) -> Mesh {
+    fn from_parts(parts: Parts) -> Mesh {
+        let Parts {
+            points,
+            normals,
+            triangles,
+            faces,
+            tags,
+            tag,
+            face_count,
+            kind,
+            compact,
+        } = parts;
+        // One tag for all: keep none per triangle.
+        let tags = tags.filter(|t| t.iter().any(|&x| x != t[0]));
         let closed = is_closed(&triangles);
         // Triangles are still in the order faces were added: the first is face 0's.
-        let interior_tag = tags.first().copied().unwrap_or_default();
+        let interior_tag = tags.as_ref().map_or(tag, |t| t[0]);
         let corners_of = |t: &[u32; 3]| t.map(|i| points[i as usize]);
         let box_of = |i: usize| {
             let [a, b, c] = corners_of(&triangles[i]);
@@ -128,10 +152,23 @@ impl Mesh {
         };
         let (bvh, order) = Bvh::build(triangles.len(), box_of, kind);
         let triangles: Vec<[u32; 3]> = order.iter().map(|&i| triangles[i as usize]).collect();
-        let faces = order.iter().map(|&i| faces[i as usize]).collect();
-        let tags = order.iter().map(|&i| tags[i as usize]).collect();
+        // With no face map (every face one triangle), the face of a triangle is its
+        // input index.
+        let faces = if faces.is_empty() {
+            order.clone()
+        } else {
+            order.iter().map(|&i| faces[i as usize]).collect()
+        };
+        let tags = tags.map_or_else(Vec::new, |t| order.iter().map(|&i| t[i as usize]).collect());
         drop(order);
-        let corners = triangles.iter().map(corners_of).collect();
+        let corners = if compact {
+            Vec::new()
+        } else {
+            triangles
+                .iter()
+                .map(|t| t.map(|i| points[i as usize]))
+                .collect()
+        };
         let b = bvh.bounds();
         let size = b
             .min
@@ -146,11 +183,21 @@ impl Mesh {
             triangles,
             faces,
             tags,
+            tag,
             interior_tag,
             face_count,
             closed,
             on_surface: ON_SURFACE * size,
             bvh,
+        }
+    }
+
+    /// The corner positions of triangle `i`.
+    #[inline(always)]
+    fn corners(&self, i: usize) -> [DVec3; 3] {
+        match self.corners.get(i) {
+            Some(&corners) => corners,
+            None => self.triangles[i].map(|p| self.points[p as usize]),
         }
     }
 
@@ -167,7 +214,7 @@ impl Mesh {
         let test = WatertightRay::new(ray);
         let mut best = None;
         self.bvh.closest_hit(ray, t_min, t_max, |i, t_far| {
-            let [a, b, c] = self.corners[i];
+            let [a, b, c] = self.corners(i);
             let crossing = test.intersect(a, b, c, t_min, t_far)?;
             best = Some(TriangleHit {
                 triangle: i,
@@ -182,7 +229,7 @@ impl Mesh {
     /// The full hit record of a triangle hit (the second stage).
     #[inline]
     pub fn hit_record(&self, ray: &Ray, hit: &TriangleHit) -> Hit {
-        let [a, b, c] = self.corners[hit.triangle];
+        let [a, b, c] = self.corners(hit.triangle);
         let point = ray.at(hit.t);
         let normal = triangle_normal(a, b, c).normalize();
         Hit {
@@ -190,7 +237,7 @@ impl Mesh {
             point,
             normal,
             entering: hit.entering,
-            tag: self.tags[hit.triangle],
+            tag: self.triangle_tag(hit.triangle),
             local: point,
             local_normal: normal,
         }
@@ -201,7 +248,7 @@ impl Mesh {
     pub fn any_hit(&self, ray: &Ray, t_min: f64, t_max: f64) -> bool {
         let test = WatertightRay::new(ray);
         self.bvh.any_hit(ray, t_min, t_max, |i| {
-            let [a, b, c] = self.corners[i];
+            let [a, b, c] = self.corners(i);
             test.intersect(a, b, c, t_min, t_max).is_some()
         })
     }
@@ -214,7 +261,7 @@ impl Mesh {
         let start = out.len();
         let test = WatertightRay::new(ray);
         self.bvh.for_each_candidate(ray, t_min, t_max, |i| {
-            let [a, b, c] = self.corners[i];
+            let [a, b, c] = self.corners(i);
             if let Some(crossing) = test.intersect(a, b, c, t_min, t_max) {
                 out.push(self.hit_record(
                     ray,
@@ -289,7 +336,7 @@ impl Mesh {
         // Every triangle within `tol` of the point is a candidate: its padded box holds
         // the start of the ray.
         self.bvh.for_each_candidate(&ray, -tol, f64::INFINITY, |i| {
-            let [a, b, c] = self.corners[i];
+            let [a, b, c] = self.corners(i);
             if let Some(crossing) = test.intersect(a, b, c, 0.0, f64::INFINITY) {
                 count += if crossing.entering { -1 } else { 1 };
             }
@@ -314,10 +361,9 @@ impl Mesh {
     /// Sorkine-Hornung, "Robust Inside-Outside Segmentation using Generalized Winding
     /// Numbers", SIGGRAPH 2013.
     pub fn winding_number(&self, point: DVec3) -> f64 {
-        let total: f64 = self
-            .corners
-            .iter()
-            .map(|&[a, b, c]| {
+        let total: f64 = (0..self.triangles.len())
+            .map(|i| {
+                let [a, b, c] = self.corners(i);
                 let (a, b, c) = (a - point, b - point, c - point);
                 let (la, lb, lc) = (a.length(), b.length(), c.length());
                 let numerator = a.dot(b.cross(c));
@@ -343,8 +389,8 @@ impl Mesh {
     pub fn heap_bytes(&self) -> usize {
         let vec3 = size_of::<DVec3>();
         self.points.capacity() * vec3
-            + self.normals.as_ref().map_or(0, |n| n.capacity() * vec3)
             + self.corners.capacity() * 3 * vec3
+            + self.normals.as_ref().map_or(0, |n| n.capacity() * vec3)
             + self.triangles.capacity() * size_of::<[u32; 3]>()
             + self.faces.capacity() * size_of::<u32>()
             + self.tags.capacity() * size_of::<SurfaceTag>()
@@ -384,7 +430,7 @@ impl Mesh {
 
     /// The surface tag of triangle `i`.
     pub fn triangle_tag(&self, i: usize) -> SurfaceTag {
-        self.tags[i]
+        self.tags.get(i).copied().unwrap_or(self.tag)
     }
 
     /// The tag that stands for the material of the mesh's inside (what
@@ -405,7 +451,7 @@ impl Mesh {
     /// for Computer Generated Pictures", CACM 18(6), 1975), or the geometric normal if
     /// the mesh has no vertex normals. `ray` must be the ray that gave `hit`.
     pub fn shading_normal(&self, ray: &Ray, hit: &TriangleHit) -> DVec3 {
-        let [a, b, c] = self.corners[hit.triangle];
+        let [a, b, c] = self.corners(hit.triangle);
         let geometric = triangle_normal(a, b, c).normalize();
         let Some(normals) = &self.normals else {
             return geometric;

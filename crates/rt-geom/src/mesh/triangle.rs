@@ -30,8 +30,7 @@ use rt_math::{DVec3, Ray};
 pub struct WatertightRay {
     origin: DVec3,
     /// The sheared frame as three rows: with axes `kx`, `ky`, `kz` (`kz` the
-    /// direction's largest component) and the shear `sx = d[kx] / d[kz]`, `sy = d[ky]
-    /// / d[kz]`, the rows are `e[kx] - sx e[kz]`, `e[ky] - sy e[kz]` and `e[kz]`, so a
+    /// direction's largest component) and the shear `sx = d[kx] sz`, `sy = d[ky] sz`, the rows are `e[kx] - sx e[kz]`, `e[ky] - sy e[kz]` and `e[kz]`, so a
     /// dot product with them computes `p[kx] - sx p[kz]` with the same two roundings
     /// as the paper's formula (the terms with zero weight are exact), without
     /// indexing by a ray-dependent axis.
@@ -76,13 +75,17 @@ impl WatertightRay {
             std::mem::swap(&mut kx, &mut ky);
         }
         let unit = |k: usize| DVec3::AXES[k];
-        let (sx, sy) = (d[kx] / d[kz], d[ky] / d[kz]);
+        // One division: the shear by the reciprocal differs from the paper's quotients
+        // in the last bit at most, and is the same for every triangle of the ray, which
+        // is all watertightness needs.
+        let sz = 1.0 / d[kz];
+        let (sx, sy) = (d[kx] * sz, d[ky] * sz);
         Self {
             origin: ray.origin,
             row_x: unit(kx) - sx * unit(kz),
             row_y: unit(ky) - sy * unit(kz),
             row_z: unit(kz),
-            sz: 1.0 / d[kz],
+            sz,
         }
     }
 
@@ -113,11 +116,18 @@ impl WatertightRay {
         let u = cx * by - cy * bx;
         let v = ax * cy - ay * cx;
         let w = bx * ay - by * ax;
-        let su = edge_sign(u, cx - bx, cy - by);
-        let sv = edge_sign(v, ax - cx, ay - cy);
-        let sw = edge_sign(w, bx - ax, by - ay);
-        if su != sv || sv != sw || su == 0 {
+        // Two edge functions of opposite strict signs: a miss whatever the ties. (The
+        // common case, decided without the tie rule.)
+        if (u < 0.0 || v < 0.0 || w < 0.0) && (u > 0.0 || v > 0.0 || w > 0.0) {
             return None;
+        }
+        if u == 0.0 || v == 0.0 || w == 0.0 {
+            let su = edge_sign(u, cx - bx, cy - by);
+            let sv = edge_sign(v, ax - cx, ay - cy);
+            let sw = edge_sign(w, bx - ax, by - ay);
+            if su != sv || sv != sw || su == 0 {
+                return None;
+            }
         }
         let det = u + v + w;
         if det == 0.0 {

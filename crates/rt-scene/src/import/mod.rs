@@ -117,9 +117,18 @@ pub struct ImportOptions<'a> {
     /// face is a mistake worth seeing. Faces left out are not numbered, so the mesh's
     /// face numbers no longer follow the file's.
     pub skip_degenerate_faces: bool,
+    /// Build a compact mesh (see `rt_geom::MeshBuilder::compact`): about 45 instead of
+    /// about 120 bytes per triangle, for somewhat lower ray throughput.
+    pub compact: bool,
 }
 
 impl<'a> ImportOptions<'a> {
+    /// Builds compact meshes (`true`) or the faster default (`false`).
+    pub fn with_compact(mut self, compact: bool) -> Self {
+        self.compact = compact;
+        self
+    }
+
     /// Faces without a material of their own get `tag`.
     pub fn with_default_tag(mut self, tag: SurfaceTag) -> Self {
         self.default_tag = tag;
@@ -217,7 +226,9 @@ fn import(
         return Err(unknown_format(name));
     };
     let data = if gzip {
-        gunzip(&data, name)?
+        let unpacked = gunzip(&data, name)?;
+        drop(data);
+        unpacked
     } else if data.starts_with(&GZIP_MAGIC) {
         let ext = match format {
             MeshFormat::Obj => ".obj.gz",
@@ -425,7 +436,7 @@ pub(crate) struct Collected<'a> {
     /// One per point, zero where a point has none; `None` if the file has none.
     normals: Option<Vec<DVec3>>,
     /// The faces' point indices, one face after another.
-    corners: Vec<usize>,
+    corners: Corners,
     /// Per face, where its corners end in `corners` and its own tag, if any.
     faces: Vec<(usize, Option<SurfaceTag>)>,
     /// Where each face is in the file.
@@ -434,6 +445,59 @@ pub(crate) struct Collected<'a> {
     first_point: usize,
     /// What to say about point numbers when one is out of range.
     numbering_help: &'static str,
+}
+
+/// The faces' point indices, one face after another, as read: 4 bytes each (a
+/// quarter of a large mesh's import peak were they `usize`). An index too large for
+/// `u32` is out of range for any mesh; it is kept as `u32::MAX`, and the first such
+/// index exactly, which is the one an error reports (the first bad face ends the
+/// import, and a face's first out-of-range corner is the one reported).
+#[derive(Default)]
+pub(crate) struct Corners {
+    list: Vec<u32>,
+    first_huge: Option<(usize, usize)>,
+}
+
+impl Corners {
+    pub(crate) fn with_capacity(n: usize) -> Self {
+        Corners {
+            list: Vec::with_capacity(n),
+            first_huge: None,
+        }
+    }
+
+    pub(crate) fn push(&mut self, index: usize) {
+        match u32::try_from(index) {
+            Ok(i) if i != u32::MAX => self.list.push(i),
+            _ => {
+                if self.first_huge.is_none() {
+                    self.first_huge = Some((self.list.len(), index));
+                }
+                self.list.push(u32::MAX);
+            }
+        }
+    }
+
+    pub(crate) fn len(&self) -> usize {
+        self.list.len()
+    }
+
+    /// Corner `k`'s point index.
+    pub(crate) fn get(&self, k: usize) -> usize {
+        match (self.list[k], self.first_huge) {
+            (u32::MAX, Some((at, index))) if at == k => index,
+            (u32::MAX, _) => usize::MAX,
+            (i, _) => i as usize,
+        }
+    }
+
+    fn iter(&self) -> impl Iterator<Item = usize> + '_ {
+        (0..self.list.len()).map(|k| self.get(k))
+    }
+
+    fn shrink_to_fit(&mut self) {
+        self.list.shrink_to_fit();
+    }
 }
 
 /// Where a file's faces are, to point at one of them or one of its corners.
@@ -493,14 +557,59 @@ impl FaceSites<'_> {
     }
 }
 
-/// Builds the mesh, every face with its own tag or `default_tag`.
-fn build(c: Collected<'_>, options: &ImportOptions) -> Result<(Mesh, usize), Problem> {
-    let too_large = || {
-        Problem::unplaced("the mesh has more vertices or triangles than 32-bit indices can number")
-    };
-    let normals = c.normals.and_then(|n| usable_normals(n, &c.corners));
+/// A mesh read from a file but not yet built, so that the file's text and the
+/// parsed arrays can be freed before the BVH is built (they would otherwise add some
+/// 100 bytes per triangle to the peak memory of an ASCII file's import).
+pub(crate) struct Pending {
+    builder: MeshBuilder,
+    materials: Vec<ImportedMaterial>,
+    skipped_faces: usize,
+}
+
+impl Pending {
+    /// Builds the mesh; errors (only whole-mesh ones remain) name file `name`.
+    pub(crate) fn finish(self, name: &str) -> Result<ImportedMesh, SceneError> {
+        let mesh = self.builder.build().map_err(|e| {
+            let problem = match e {
+                MeshError::TooLarge => too_large(),
+                MeshError::Empty => Problem::unplaced("every face of the file has no area"),
+                e => Problem::unplaced(e.to_string()),
+            };
+            problem.into_error(name, String::new())
+        })?;
+        Ok(ImportedMesh {
+            mesh,
+            materials: self.materials,
+            skipped_faces: self.skipped_faces,
+        })
+    }
+}
+
+fn too_large() -> Problem {
+    Problem::unplaced("the mesh has more vertices or triangles than 32-bit indices can number")
+}
+
+/// Puts the points and faces into a [`MeshBuilder`], every face with its own tag or
+/// `default_tag`, checking each face.
+fn fill(
+    c: Collected<'_>,
+    materials: Vec<ImportedMaterial>,
+    options: &ImportOptions,
+) -> Result<Pending, Problem> {
+    let mut c = c;
+    // The parsed arrays grew by doubling; give back the slack before the builder's
+    // arrays are allocated beside them (large blocks shrink in place).
+    c.corners.shrink_to_fit();
+    c.faces.shrink_to_fit();
+    let normals = c.normals.take().and_then(|n| usable_normals(n, &c.corners));
     let mut builder = MeshBuilder::new().with_tag(options.default_tag);
-    for (i, &p) in c.points.iter().enumerate() {
+    if options.compact {
+        builder = builder.compact();
+    }
+    // Exactly what a mesh of triangles needs (polygons add more as they come).
+    builder.reserve(c.points.len(), c.faces.len());
+    // The parsed points are consumed, so they are freed before the faces go in.
+    for (i, p) in std::mem::take(&mut c.points).into_iter().enumerate() {
         let added = match &normals {
             Some(n) => builder.add_point_with_normal(i, p, n[i]),
             None => builder.add_point(i, p),
@@ -515,8 +624,11 @@ fn build(c: Collected<'_>, options: &ImportOptions) -> Result<(Mesh, usize), Pro
     let number = |index: usize| index + c.first_point;
     let mut start = 0;
     let mut skipped = 0;
+    let mut face_points = Vec::new();
     for (face, &(end, tag)) in c.faces.iter().enumerate() {
-        let points = &c.corners[start..end];
+        face_points.clear();
+        face_points.extend((start..end).map(|k| c.corners.get(k)));
+        let points = &face_points[..];
         start = end;
         let err = match builder.add_face(points, tag) {
             Ok(_) => continue,
@@ -609,12 +721,11 @@ fn build(c: Collected<'_>, options: &ImportOptions) -> Result<(Mesh, usize), Pro
         };
         return Err(problem);
     }
-    let mesh = builder.build().map_err(|e| match e {
-        MeshError::TooLarge => too_large(),
-        MeshError::Empty => Problem::unplaced("every face of the file has no area"),
-        e => Problem::unplaced(e.to_string()),
-    })?;
-    Ok((mesh, skipped))
+    Ok(Pending {
+        builder,
+        materials,
+        skipped_faces: skipped,
+    })
 }
 
 /// Adds a polygon as a fan of triangles from its first point, each its own face;
@@ -638,10 +749,10 @@ fn fan(
 /// The normals to give the builder (zero meaning none): `None` unless every point a
 /// face uses has one; points no face uses get `+z`. Indices out of range are left
 /// for the builder to report.
-fn usable_normals(mut normals: Vec<DVec3>, corners: &[usize]) -> Option<Vec<DVec3>> {
+fn usable_normals(mut normals: Vec<DVec3>, corners: &Corners) -> Option<Vec<DVec3>> {
     let used = corners
         .iter()
-        .all(|&p| normals.get(p).is_none_or(|n| *n != DVec3::ZERO));
+        .all(|p| normals.get(p).is_none_or(|n| *n != DVec3::ZERO));
     if !used {
         return None;
     }

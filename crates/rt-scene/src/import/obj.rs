@@ -25,8 +25,8 @@
 //! Of two materials with one name, the first read wins.
 
 use super::{
-    Collected, FaceSites, ImportOptions, ImportedMaterial, ImportedMesh, MaterialTags, Problem,
-    Source, Words, build, into_text, lines, shorten, span_of, words,
+    Collected, Corners, FaceSites, ImportOptions, ImportedMaterial, ImportedMesh, MaterialTags,
+    Pending, Problem, Source, Words, fill, into_text, lines, shorten, span_of, words,
 };
 use crate::SceneError;
 use rt_geom::SurfaceTag;
@@ -89,12 +89,16 @@ pub(super) fn import(
 ) -> Result<ImportedMesh, SceneError> {
     let text = into_text(data, file.name, TEXT_HELP)?;
     match read(&text, file, options) {
-        Ok(imported) => Ok(imported),
+        Ok(pending) => {
+            // The text is no longer needed: free it before the BVH is built.
+            drop(text);
+            pending.finish(file.name)
+        }
         Err(problem) => Err(problem.into_error(file.name, text)),
     }
 }
 
-fn read(text: &str, file: &Source, options: &ImportOptions) -> Result<ImportedMesh, Problem> {
+fn read(text: &str, file: &Source, options: &ImportOptions) -> Result<Pending, Problem> {
     let obj = parse(text)?;
     let library = load_libraries(&obj.libraries, file)?;
     let (tags, materials) = assign_tags(&obj.materials, &library, options)?;
@@ -128,12 +132,7 @@ fn read(text: &str, file: &Source, options: &ImportOptions) -> Result<ImportedMe
         first_point: 1,
         numbering_help: NUMBERING_HELP,
     };
-    let (mesh, skipped_faces) = build(collected, options)?;
-    Ok(ImportedMesh {
-        mesh,
-        materials,
-        skipped_faces,
-    })
+    fill(collected, materials, options)
 }
 
 /// An `f` line, read.
@@ -151,7 +150,7 @@ struct Obj<'t> {
     /// The `vn` lines, zero where a normal is zero.
     normals: Vec<DVec3>,
     texcoords: usize,
-    corners: Vec<usize>,
+    corners: Corners,
     corner_normals: Vec<Option<usize>>,
     faces: Vec<Face>,
     /// The byte offset of each face's `f`.
@@ -478,7 +477,7 @@ fn rest(line: &str, line_at: usize, from: usize) -> Option<(&str, Range<usize>)>
 /// is given two different ones. Checks every normal number is in range.
 fn point_normals(
     faces: &[Face],
-    corners: &[usize],
+    corners: &Corners,
     corner_normals: &[Option<usize>],
     normals: &[DVec3],
     point_count: usize,
@@ -488,8 +487,8 @@ fn point_normals(
     let mut per_point = vec![DVec3::ZERO; if usable { point_count } else { 0 }];
     let mut start = 0;
     for (face, f) in faces.iter().enumerate() {
-        for k in start..f.end {
-            match corner_normals[k] {
+        for (k, &normal) in corner_normals.iter().enumerate().take(f.end).skip(start) {
+            match normal {
                 None => usable = false,
                 Some(n) if n >= normals.len() => {
                     return Err(sites
@@ -512,7 +511,7 @@ fn point_normals(
                 }
                 Some(n) if usable => {
                     let v = normals[n];
-                    match per_point.get_mut(corners[k]) {
+                    match per_point.get_mut(corners.get(k)) {
                         // Out of range: the builder reports the point.
                         None => {}
                         Some(_) if v == DVec3::ZERO => usable = false,

@@ -21,8 +21,8 @@
 //! fit their declared types. Bytes after the last element of binary data are ignored.
 
 use super::{
-    Collected, FaceSites, ImportOptions, ImportedMesh, Problem, Source, Words, build, into_text,
-    lines, not_utf8, shorten, span_of, words,
+    Collected, Corners, FaceSites, ImportOptions, ImportedMesh, Pending, Problem, Source, Words,
+    fill, into_text, lines, not_utf8, shorten, span_of, words,
 };
 use crate::SceneError;
 use rt_math::DVec3;
@@ -80,7 +80,7 @@ pub(super) fn import(
                     words: words("", 0),
                     line: 0..0,
                 };
-                read_body(&mut body, &header, &layout).and_then(|read| {
+                read_body(&mut body, &header, &layout, text.len() - header_len).and_then(|read| {
                     body.rest()?;
                     let sites = FaceSites::Text {
                         text: &text,
@@ -89,7 +89,8 @@ pub(super) fn import(
                     finish(read, &header, &layout, sites, options)
                 })
             };
-            read.map_err(|problem| problem.into_error(name, text))
+            let pending = read.map_err(|problem| problem.into_error(name, text))?;
+            pending.finish(name)
         }
         Encoding::Binary { big_endian } => {
             let mut body = Binary {
@@ -103,20 +104,24 @@ pub(super) fn import(
                     Kind::List { count, item } => (count.size(), item.size()),
                     Kind::Scalar(_) => (0, 0),
                 };
-            let read = read_body(&mut body, &header, &layout).and_then(|read| {
-                finish(
-                    read,
-                    &header,
-                    &layout,
-                    FaceSites::Binary {
-                        starts: Vec::new(),
-                        count_size,
-                        item_size,
-                    },
-                    options,
-                )
-            });
-            read.map_err(|problem| problem.into_error(name, header_text.to_owned()))
+            let read =
+                read_body(&mut body, &header, &layout, data.len() - header_len).and_then(|read| {
+                    finish(
+                        read,
+                        &header,
+                        &layout,
+                        FaceSites::Binary {
+                            starts: Vec::new(),
+                            count_size,
+                            item_size,
+                        },
+                        options,
+                    )
+                });
+            let pending =
+                read.map_err(|problem| problem.into_error(name, header_text.to_owned()))?;
+            drop(data);
+            pending.finish(name)
         }
     }
 }
@@ -949,19 +954,32 @@ impl Data for Binary<'_> {
 struct Read {
     points: Vec<DVec3>,
     normals: Option<Vec<DVec3>>,
-    corners: Vec<usize>,
+    corners: Corners,
     faces: Vec<(usize, Option<u32>)>,
     /// Where each face's list starts.
     starts: Vec<usize>,
 }
 
-fn read_body(data: &mut impl Data, header: &Header, layout: &Layout) -> Result<Read, Problem> {
+/// Reads the body, `body_len` bytes.
+fn read_body(
+    data: &mut impl Data,
+    header: &Header,
+    layout: &Layout,
+    body_len: usize,
+) -> Result<Read, Problem> {
+    // Reserve what the header declares, so the arrays do not grow by doubling (which
+    // at its worst holds three times an array's size), but never more than the body
+    // could hold: every record and every list item takes at least two bytes of text
+    // or, in a valid binary file, of data (a vertex three or more, a face four or more).
+    let room = body_len / 2;
+    let vertices = header.elements[layout.vertex].count.min(room);
+    let faces = header.elements[layout.face].count.min(room);
     let mut read = Read {
-        points: Vec::new(),
-        normals: layout.normal.map(|_| Vec::new()),
-        corners: Vec::new(),
-        faces: Vec::new(),
-        starts: Vec::new(),
+        points: Vec::with_capacity(vertices),
+        normals: layout.normal.map(|_| Vec::with_capacity(vertices)),
+        corners: Corners::with_capacity(faces.saturating_mul(3).min(room)),
+        faces: Vec::with_capacity(faces),
+        starts: Vec::with_capacity(faces),
     };
     for (ei, e) in header.elements.iter().enumerate() {
         let is_vertex = ei == layout.vertex;
@@ -1071,7 +1089,7 @@ fn finish(
     layout: &Layout,
     mut sites: FaceSites<'_>,
     options: &ImportOptions,
-) -> Result<ImportedMesh, Problem> {
+) -> Result<Pending, Problem> {
     if read.faces.is_empty() {
         let face = &header.elements[layout.face];
         return Err(Problem::at(
@@ -1092,10 +1110,5 @@ fn finish(
         first_point: 0,
         numbering_help: NUMBERING_HELP,
     };
-    let (mesh, skipped_faces) = build(collected, options)?;
-    Ok(ImportedMesh {
-        mesh,
-        materials: Vec::new(),
-        skipped_faces,
-    })
+    fill(collected, Vec::new(), options)
 }
