@@ -52,17 +52,11 @@ struct SlabRay {
 
 impl SlabRay {
     fn new(ray: &Ray32) -> Self {
+        // obvhs's `Ray::new` has inverted the direction already, by `safe_inverse`.
         let d = ray.direction;
-        let inv = |x: f32| {
-            if x.abs() <= f32::EPSILON {
-                x.signum() / f32::EPSILON
-            } else {
-                1.0 / x
-            }
-        };
         SlabRay {
             origin: ray.origin,
-            inv: Vec3A::new(inv(d.x), inv(d.y), inv(d.z)),
+            inv: ray.inv_direction,
             negative: [d.x < 0.0, d.y < 0.0, d.z < 0.0],
         }
     }

@@ -564,7 +564,16 @@ fn compact_meshes_give_the_same_hits_in_less_memory() {
         icosphere().build().unwrap(),
         icosphere().compact().build().unwrap(),
     );
-    assert!(fast == compact, "the same points, triangles and tags");
+    // The same triangles (a compact mesh numbers its points in its own order).
+    let by_position = |mesh: &Mesh| {
+        let mut triangles: Vec<[[u64; 3]; 3]> = corners(mesh)
+            .iter()
+            .map(|t| t.map(|p| p.to_array().map(f64::to_bits)))
+            .collect();
+        triangles.sort_unstable();
+        triangles
+    };
+    assert_eq!(by_position(&fast), by_position(&compact));
     assert!(
         compact.heap_bytes() * 2 < fast.heap_bytes(),
         "compact {} bytes, default {}",

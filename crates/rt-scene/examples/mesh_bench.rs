@@ -136,6 +136,15 @@ fn main() {
 
     // Compact first, while the process is small; then the default layout.
     let (compact, _, compact_peak) = import_measured(&path, true);
+    // `MESH_BENCH_IMPORT_ONLY=1`: stop here (to profile the import's memory, e.g.
+    // with `valgrind --tool=massif`).
+    if std::env::var_os("MESH_BENCH_IMPORT_ONLY").is_some() {
+        println!(
+            "compact import: peak {} bytes per triangle",
+            compact_peak / compact.triangle_count() as u64
+        );
+        return;
+    }
     let (mesh, import_time, peak) = import_measured(&path, false);
     let n = mesh.triangle_count();
     // Build time alone: rebuild from the mesh's own points and triangles with our

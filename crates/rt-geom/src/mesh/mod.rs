@@ -161,6 +161,14 @@ impl Mesh {
         };
         let tags = tags.map_or_else(Vec::new, |t| order.iter().map(|&i| t[i as usize]).collect());
         drop(order);
+        // A compact mesh reads corners through the point indices: number the points
+        // in the order the triangles (in BVH order) first use them, so that corners
+        // read together lie together.
+        let (points, normals, triangles) = if compact {
+            renumber_points(points, normals, triangles)
+        } else {
+            (points, normals, triangles)
+        };
         let corners = if compact {
             Vec::new()
         } else {
@@ -407,7 +415,9 @@ impl Mesh {
         self.face_count
     }
 
-    /// The points, as numbered by the builder.
+    /// The points, as numbered by the builder (a compact mesh renumbers them, in the
+    /// order its triangles in BVH order first use them; [`Mesh::triangle`] always
+    /// indexes this slice).
     pub fn points(&self) -> &[DVec3] {
         &self.points
     }
@@ -476,6 +486,43 @@ pub enum Crossings {
 }
 
 /// True if every directed edge appears once and its reverse once.
+/// Renumbers the points in the order `triangles` first use them; points no triangle
+/// uses keep their relative order at the end.
+fn renumber_points(
+    points: Vec<DVec3>,
+    normals: Option<Vec<DVec3>>,
+    mut triangles: Vec<[u32; 3]>,
+) -> (Vec<DVec3>, Option<Vec<DVec3>>, Vec<[u32; 3]>) {
+    const UNSEEN: u32 = u32::MAX;
+    let mut new_index = vec![UNSEEN; points.len()];
+    let mut next = 0u32;
+    for t in &mut triangles {
+        for p in t.iter_mut() {
+            let slot = &mut new_index[*p as usize];
+            if *slot == UNSEEN {
+                *slot = next;
+                next += 1;
+            }
+            *p = *slot;
+        }
+    }
+    for slot in &mut new_index {
+        if *slot == UNSEEN {
+            *slot = next;
+            next += 1;
+        }
+    }
+    let permute = |values: Vec<DVec3>| {
+        let mut out = vec![DVec3::ZERO; values.len()];
+        for (old, v) in values.into_iter().enumerate() {
+            out[new_index[old] as usize] = v;
+        }
+        out
+    };
+    let normals = normals.map(permute);
+    (permute(points), normals, triangles)
+}
+
 fn is_closed(triangles: &[[u32; 3]]) -> bool {
     // Every directed edge once, and its reverse once: sort the directed edges (8 bytes
     // each, a third of what a hash map of them takes) and look each reverse up.

@@ -272,9 +272,17 @@ fn gunzip(data: &[u8], name: &str) -> Result<Vec<u8>, SceneError> {
             Some("remove the `.gz` from its name, or compress it with gzip".to_owned()),
         ));
     }
-    let mut out = Vec::new();
+    // The last member's trailer gives its size modulo 2^32 (RFC 1952, ISIZE): for
+    // the usual one-member file, the exact output size. Reserving it saves the
+    // doubling growth of the output (which at its worst holds three times the text).
+    // The claim is only a hint, and is capped at 64 times the compressed size, so a
+    // false one reserves little; untouched reserved memory is not resident anyway.
+    let claimed = data
+        .last_chunk::<4>()
+        .map_or(0, |b| u32::from_le_bytes(*b) as usize);
+    let mut out = Vec::with_capacity(claimed.min(data.len().saturating_mul(64)));
     // All members, as `gzip -d` does; the output grows with the data actually
-    // decompressed, never by a size the file claims.
+    // decompressed beyond the hint.
     flate2::read::MultiGzDecoder::new(data)
         .read_to_end(&mut out)
         .map_err(|e| {
@@ -285,6 +293,7 @@ fn gunzip(data: &[u8], name: &str) -> Result<Vec<u8>, SceneError> {
             };
             SceneError::invalid_unplaced(name, &message, None)
         })?;
+    out.shrink_to_fit();
     Ok(out)
 }
 
@@ -437,8 +446,10 @@ pub(crate) struct Collected<'a> {
     normals: Option<Vec<DVec3>>,
     /// The faces' point indices, one face after another.
     corners: Corners,
-    /// Per face, where its corners end in `corners` and its own tag, if any.
-    faces: Vec<(usize, Option<SurfaceTag>)>,
+    /// Per face, where its corners end in `corners`.
+    faces: Vec<u32>,
+    /// Per face, its own tag, if any; empty if no face has one (PLY files).
+    face_tags: Vec<Option<SurfaceTag>>,
     /// Where each face is in the file.
     sites: FaceSites<'a>,
     /// The number the file gives its first point (OBJ 1, PLY 0), for messages.
@@ -585,6 +596,12 @@ impl Pending {
     }
 }
 
+/// Where face corners end, as stored: a file with more corners than `u32` counts is
+/// too large.
+fn corner_end(corners: &Corners) -> Result<u32, Problem> {
+    u32::try_from(corners.len()).map_err(|_| too_large())
+}
+
 fn too_large() -> Problem {
     Problem::unplaced("the mesh has more vertices or triangles than 32-bit indices can number")
 }
@@ -601,13 +618,13 @@ fn fill(
     // arrays are allocated beside them (large blocks shrink in place).
     c.corners.shrink_to_fit();
     c.faces.shrink_to_fit();
+    c.face_tags.shrink_to_fit();
     let normals = c.normals.take().and_then(|n| usable_normals(n, &c.corners));
     let mut builder = MeshBuilder::new().with_tag(options.default_tag);
     if options.compact {
         builder = builder.compact();
     }
-    // Exactly what a mesh of triangles needs (polygons add more as they come).
-    builder.reserve(c.points.len(), c.faces.len());
+    builder.reserve(c.points.len(), 0);
     // The parsed points are consumed, so they are freed before the faces go in.
     for (i, p) in std::mem::take(&mut c.points).into_iter().enumerate() {
         let added = match &normals {
@@ -621,11 +638,16 @@ fn fill(
             e => Problem::unplaced(e.to_string()),
         })?;
     }
+    // Exactly what a mesh of triangles needs (polygons add more as they come),
+    // reserved once the parsed points are freed.
+    builder.reserve(0, c.faces.len());
     let number = |index: usize| index + c.first_point;
     let mut start = 0;
     let mut skipped = 0;
     let mut face_points = Vec::new();
-    for (face, &(end, tag)) in c.faces.iter().enumerate() {
+    for (face, &end) in c.faces.iter().enumerate() {
+        let tag = c.face_tags.get(face).copied().flatten();
+        let end = end as usize;
         face_points.clear();
         face_points.extend((start..end).map(|k| c.corners.get(k)));
         let points = &face_points[..];

@@ -121,13 +121,19 @@ fn read(text: &str, file: &Source, options: &ImportOptions) -> Result<Pending, P
     let faces = obj
         .faces
         .iter()
-        .map(|f| (f.end, f.material.and_then(|m| tags[m])))
+        .map(|f| u32::try_from(f.end).map_err(|_| super::too_large()))
+        .collect::<Result<_, Problem>>()?;
+    let face_tags = obj
+        .faces
+        .iter()
+        .map(|f| f.material.and_then(|m| tags[m]))
         .collect();
     let collected = Collected {
         points: obj.points,
         normals,
         corners: obj.corners,
         faces,
+        face_tags,
         sites,
         first_point: 1,
         numbering_help: NUMBERING_HELP,

@@ -22,7 +22,7 @@
 
 use super::{
     Collected, Corners, FaceSites, ImportOptions, ImportedMesh, Pending, Problem, Source, Words,
-    fill, into_text, lines, not_utf8, shorten, span_of, words,
+    corner_end, fill, into_text, lines, not_utf8, shorten, span_of, words,
 };
 use crate::SceneError;
 use rt_math::DVec3;
@@ -955,7 +955,7 @@ struct Read {
     points: Vec<DVec3>,
     normals: Option<Vec<DVec3>>,
     corners: Corners,
-    faces: Vec<(usize, Option<u32>)>,
+    faces: Vec<u32>,
     /// Where each face's list starts.
     starts: Vec<usize>,
 }
@@ -1066,7 +1066,7 @@ fn read_body(
                             }
                         }
                         if is_face {
-                            read.faces.push((read.corners.len(), None));
+                            read.faces.push(corner_end(&read.corners)?);
                         }
                     }
                 }
@@ -1106,6 +1106,7 @@ fn finish(
         normals: read.normals,
         corners: read.corners,
         faces: read.faces,
+        face_tags: Vec::new(),
         sites,
         first_point: 0,
         numbering_help: NUMBERING_HELP,
