@@ -552,7 +552,9 @@ struct Builder<'a> {
     base: PathBuf,
     /// Mesh files loaded so far, by path, default tag and whether that tag covers
     /// every face: instances share one mesh and one BVH.
-    meshes: HashMap<(PathBuf, SurfaceTag, bool), Arc<Mesh>>,
+    /// Meshes read from files, by path, tag, whether the solid has its own
+    /// material, and layout.
+    meshes: HashMap<(PathBuf, SurfaceTag, bool, bool), Arc<Mesh>>,
 }
 
 impl<'a> Builder<'a> {
@@ -815,9 +817,13 @@ impl<'a> Builder<'a> {
         own_tag: bool,
     ) -> Result<Arc<Mesh>> {
         let m = def.get_ref();
+        let compact = m.compact.unwrap_or(false);
         match (&m.file, &m.points, &m.faces) {
             (None, Some(points), Some(faces)) => {
                 let mut builder = MeshBuilder::new().with_tag(tag);
+                if compact {
+                    builder = builder.compact();
+                }
                 for (i, p) in points.iter().enumerate() {
                     builder
                         .add_point(i, vec3(p))
@@ -845,7 +851,7 @@ impl<'a> Builder<'a> {
             }
             (Some(file), None, None) => {
                 let path = self.base.join(file.get_ref());
-                let key = (path.clone(), tag, own_tag);
+                let key = (path.clone(), tag, own_tag, compact);
                 if let Some(mesh) = self.meshes.get(&key) {
                     return Ok(Arc::clone(mesh));
                 }
@@ -853,6 +859,7 @@ impl<'a> Builder<'a> {
                 let options = ImportOptions::default()
                     .with_default_tag(tag)
                     .with_skip_degenerate_faces(true)
+                    .with_compact(compact)
                     .with_materials(if own_tag {
                         MaterialTags::Ignore
                     } else {

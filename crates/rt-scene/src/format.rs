@@ -302,6 +302,8 @@ pub(crate) struct PolyhedronDef {
 #[serde(deny_unknown_fields, rename_all = "kebab-case")]
 pub(crate) struct MeshDef {
     pub file: Option<Spanned<String>>,
+    /// Build the compact layout (less memory, somewhat slower rays).
+    pub compact: Option<bool>,
     pub points: Option<Vec<Spanned<Vec3>>>,
     pub faces: Option<Vec<Spanned<Vec<Spanned<i64>>>>>,
 }
