@@ -219,10 +219,28 @@ impl Mesh {
     /// The first stage of [`Mesh::closest_hit`]: which triangle is hit nearest, and
     /// where, without the surface record.
     pub fn closest_triangle(&self, ray: &Ray, t_min: f64, t_max: f64) -> Option<TriangleHit> {
+        // The layout is chosen once per query, not per triangle: a branch per
+        // triangle measured 9% slower on coherent rays.
+        if self.corners.is_empty() {
+            let indexed = |i: usize| self.triangles[i].map(|p| self.points[p as usize]);
+            self.closest_triangle_by(ray, t_min, t_max, indexed)
+        } else {
+            self.closest_triangle_by(ray, t_min, t_max, |i| self.corners[i])
+        }
+    }
+
+    #[inline(always)]
+    fn closest_triangle_by(
+        &self,
+        ray: &Ray,
+        t_min: f64,
+        t_max: f64,
+        corners: impl Fn(usize) -> [DVec3; 3],
+    ) -> Option<TriangleHit> {
         let test = WatertightRay::new(ray);
         let mut best = None;
         self.bvh.closest_hit(ray, t_min, t_max, |i, t_far| {
-            let [a, b, c] = self.corners(i);
+            let [a, b, c] = corners(i);
             let crossing = test.intersect(a, b, c, t_min, t_far)?;
             best = Some(TriangleHit {
                 triangle: i,
@@ -255,10 +273,15 @@ impl Mesh {
     /// stops at the first one found, in no particular order).
     pub fn any_hit(&self, ray: &Ray, t_min: f64, t_max: f64) -> bool {
         let test = WatertightRay::new(ray);
-        self.bvh.any_hit(ray, t_min, t_max, |i| {
-            let [a, b, c] = self.corners(i);
-            test.intersect(a, b, c, t_min, t_max).is_some()
-        })
+        let crosses = |[a, b, c]: [DVec3; 3]| test.intersect(a, b, c, t_min, t_max).is_some();
+        if self.corners.is_empty() {
+            self.bvh.any_hit(ray, t_min, t_max, |i| {
+                crosses(self.triangles[i].map(|p| self.points[p as usize]))
+            })
+        } else {
+            self.bvh
+                .any_hit(ray, t_min, t_max, |i| crosses(self.corners[i]))
+        }
     }
 
     /// Appends every crossing with `t_min < t < t_max`, nearest first. A crossing
