@@ -1,7 +1,9 @@
-//! A bounding volume hierarchy over boxes (a mesh's triangles, a scene's solids), built and traversed by obvhs, with the
-//! `f32` boxes and rays it needs made conservative for `f64` geometry. Knows only
-//! triangle bounding boxes and primitive indices; the exact `f64` triangle test is the
-//! caller's closure.
+//! A bounding volume hierarchy over boxes (a mesh's triangles, a scene's solids) in
+//! obvhs's node layouts, built by our binned-SAH builder (`sah.rs`, or obvhs's PLOC
+//! builder) and traversed by our ordered traversal (`wide.rs`, or obvhs's BVH2
+//! traversal), with the `f32` boxes and rays it needs made conservative for `f64`
+//! geometry. Knows only bounding boxes and primitive indices; the exact `f64` test of
+//! a primitive is the caller's closure.
 //!
 //! # Why no hit is ever skipped
 //!
