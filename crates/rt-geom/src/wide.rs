@@ -251,3 +251,77 @@ fn any_from(
         current = stack[top];
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sah::{Box32, Prim};
+
+    /// `n` copies of one box: every child of every node is hit, so the stack fills
+    /// and the traversal must continue in nested calls.
+    fn stack_of_boxes(n: usize) -> CwBvh {
+        let prims = (0..n)
+            .map(|i| Prim {
+                bounds: Box32 {
+                    min: [-0.5; 3],
+                    max: [0.5; 3],
+                },
+                index: i as u32,
+            })
+            .collect();
+        crate::sah::build(prims)
+    }
+
+    fn ray_through_the_box() -> Ray32 {
+        Ray32::new(
+            [-2.0, 0.1, 0.2].into(),
+            [1.0, 0.0, 0.0].into(),
+            0.0,
+            f32::INFINITY,
+        )
+    }
+
+    #[test]
+    fn every_primitive_is_visited_once_however_deep_the_stack() {
+        for n in [1, 2, 3, 4, 9, 100, 50_000] {
+            let bvh = stack_of_boxes(n);
+            let mut seen = vec![0u32; n];
+            let stopped = any_leaf(&bvh, &ray_through_the_box(), |i| {
+                seen[i] += 1;
+                false
+            });
+            assert!(!stopped);
+            assert!(seen.iter().all(|&k| k == 1), "{n} boxes");
+            let mut tested = vec![0u32; n];
+            closest_hit(&bvh, &ray_through_the_box(), |i| {
+                tested[i] += 1;
+                None
+            });
+            assert!(tested.iter().all(|&k| k == 1), "{n} boxes, closest hit");
+        }
+    }
+
+    #[test]
+    fn a_ray_beside_the_boxes_visits_nothing() {
+        let bvh = stack_of_boxes(1000);
+        let ray = Ray32::new(
+            [-2.0, 0.7, 0.0].into(),
+            [1.0, 0.0, 0.0].into(),
+            0.0,
+            f32::INFINITY,
+        );
+        assert!(!any_leaf(&bvh, &ray, |_| true));
+        // And a hit shrinks the range: after the first, only the rest of its leaf (at
+        // most three primitives in all) is tested.
+        let bvh = stack_of_boxes(64);
+        let mut tested = 0;
+        closest_hit(&bvh, &ray_through_the_box(), |_| {
+            tested += 1;
+            Some(-1.0)
+        });
+        assert!(
+            tested <= 3,
+            "entries beyond the best hit are dropped: {tested}"
+        );
+    }
+}
