@@ -63,8 +63,9 @@ pub enum BvhKind {
     /// The default: obvhs's compressed 8-wide layout (Ylitie, Karras, Laine,
     /// "Efficient Incoherent Ray Traversal on GPUs Through Compressed Wide BVHs", HPG
     /// 2017) built by our binned-SAH builder (`sah.rs`) and traversed by our ordered
-    /// traversal (`wide.rs`). It builds faster and in a fraction of the memory of
-    /// [`BvhKind::Ploc`], and its trees are traversed as fast or faster.
+    /// traversal (`wide.rs`). It builds in a fraction of the memory of
+    /// [`BvhKind::Ploc`], and faster on two or more threads (slower on one: 1.11 s
+    /// against 0.93 s for the 871k-triangle dragon).
     Wide,
     /// The same layout built by obvhs (PLOC, reinsertion, conversion from its BVH2),
     /// traversed by our traversal; kept to compare builders.

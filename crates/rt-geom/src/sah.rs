@@ -3,10 +3,11 @@
 //! directly, with no binary tree in between.
 //!
 //! obvhs's own builder (PLOC, then a BVH2 of `2n - 1` nodes, then a conversion) needs
-//! some 250 bytes per primitive while it runs; this one needs the input boxes, one
-//! index per primitive and the output (about 90 bytes per primitive at its peak for a
-//! triangle mesh), and for the meshes measured here it is faster and its trees are
-//! traversed faster (figures in the issue notes and `cargo xtask bench-meshes`).
+//! some 250 bytes per primitive while it runs; this one needs a 28-byte record per
+//! primitive (its box and index) and its output (about 20 bytes per triangle of a
+//! mesh). On the 871k-triangle dragon it builds in 0.72 s on two threads (obvhs: 0.90
+//! s; on one thread 1.11 s against 0.93 s); the throughput figures of `cargo xtask
+//! bench-meshes` are with its trees.
 //!
 //! # The method
 //!
@@ -161,7 +162,7 @@ fn build_with(mut prims: Vec<Prim>, parallel_subtrees: usize) -> CwBvh {
     };
     builder.nodes.push(CwBvhNode::default());
     if n <= LEAF_MAX {
-        builder.node(0, vec_of(all), 1);
+        builder.node(0, one_child(all), 1);
     } else {
         builder.build_node(0, all, 1);
     }
@@ -176,7 +177,7 @@ fn build_with(mut prims: Vec<Prim>, parallel_subtrees: usize) -> CwBvh {
     }
 }
 
-fn vec_of(run: Run) -> Children {
+fn one_child(run: Run) -> Children {
     let mut c = Children::default();
     c.push(run);
     c
@@ -203,7 +204,7 @@ impl Children {
 impl Builder<'_> {
     /// Splits `run` into up to eight children and writes node `index` over them.
     fn build_node(&mut self, index: usize, run: Run, depth: usize) {
-        let mut children = vec_of(run);
+        let mut children = one_child(run);
         while children.len < 8 {
             // The splittable child with the largest area (with the most primitives,
             // below the SAH depth, so that each level at least halves the count).
