@@ -5,8 +5,10 @@
 //! For one model it reports: import time; mesh build time (BVH and all) at 1 and 2
 //! threads with our builder and with obvhs's PLOC builder; Mrays/s of our closest-hit
 //! query at 1 and 2 threads for two ray sets, and beside them, in the same run,
-//! obvhs's own CWBVH (its builder, its traversal) of the same rays with its bare `f32`
-//! Möller-Trumbore triangle test, so the cost of our layers shows as a ratio; the
+//! our closest hit on a compact mesh and on a mesh whose tree obvhs's PLOC builder
+//! made, and obvhs's own CWBVH (its builder, its traversal) of the same rays with its
+//! bare `f32` Möller-Trumbore triangle test, so the cost of our layers shows as a
+//! ratio; the
 //! process's peak memory per triangle while importing and building; and the memory
 //! the built mesh holds per triangle.
 //!
@@ -151,6 +153,7 @@ fn main() {
     // builder and with obvhs's, at 1 and 2 threads (obvhs's PLOC runs on the rayon pool
     // where it can); the best of three runs each.
     let mut build_times = Vec::new();
+    let mut ploc_mesh = None;
     for kind in [BvhKind::Wide, BvhKind::Ploc] {
         for threads in [1, 2] {
             let pool = rayon::ThreadPoolBuilder::new()
@@ -171,14 +174,19 @@ fn main() {
                         let built = b.build().unwrap();
                         let t = start.elapsed();
                         assert_eq!(built.triangle_count(), n);
-                        t
+                        (t, built)
                     })
                 })
-                .min()
+                .min_by_key(|(t, _)| *t)
                 .unwrap();
-            build_times.push(best);
+            build_times.push(best.0);
+            if kind == BvhKind::Ploc {
+                ploc_mesh = Some(best.1);
+            }
         }
     }
+    // Our traversal over obvhs's tree, to tell the builders' trees apart.
+    let ploc_mesh = ploc_mesh.expect("built above");
 
     let bounds = mesh.bounds();
     let (lo, hi) = (bounds.min, bounds.max);
@@ -224,6 +232,10 @@ fn main() {
             let (small, small_hits) = throughput(rays, threads, |ray| {
                 compact.closest_hit(ray, 0.0, f64::INFINITY).is_some()
             });
+            let (on_ploc, ploc_hits) = throughput(rays, threads, |ray| {
+                ploc_mesh.closest_hit(ray, 0.0, f64::INFINITY).is_some()
+            });
+            assert_eq!(ours_hits, ploc_hits, "both trees find the same hits");
             let (theirs, their_hits) = throughput(rays, threads, |ray| {
                 let o = ray.origin.as_vec3();
                 let d = ray.dir.as_vec3();
@@ -233,10 +245,11 @@ fn main() {
             });
             assert_eq!(ours_hits, small_hits, "both layouts find the same hits");
             println!(
-                "  {name:<10} {threads} thread{}: ours {ours:7.2} Mrays/s (compact {small:5.2}), bare obvhs {theirs:7.2} Mrays/s, ratio {:.2} (compact {:.2}) (hits {ours_hits} / {their_hits})",
+                "  {name:<10} {threads} thread{}: ours {ours:7.2} Mrays/s (compact {small:5.2}, on obvhs's tree {on_ploc:5.2}), bare obvhs {theirs:7.2} Mrays/s, ratio {:.2} (compact {:.2}, on obvhs's tree {:.2}) (hits {ours_hits} / {their_hits})",
                 if threads == 1 { " " } else { "s" },
                 ours / theirs,
-                small / theirs
+                small / theirs,
+                on_ploc / theirs
             );
         }
     }
