@@ -6,7 +6,7 @@
 //! some 250 bytes per primitive while it runs; this one needs a 28-byte record per
 //! primitive (its box and index) and its output (about 20 bytes per triangle of a
 //! mesh). On the 871k-triangle dragon it builds in 0.72 s on two threads (obvhs: 0.90
-//! s; on one thread 1.11 s against 0.93 s), and our traversal runs 2-7% faster on its
+//! s; on one thread 1.11 s against 0.93 s), and our traversal runs 2-8% faster on its
 //! trees than on obvhs's (`cargo xtask bench-meshes` measures both).
 //!
 //! # The method
