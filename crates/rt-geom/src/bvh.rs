@@ -205,18 +205,17 @@ impl Bvh {
                 ploc_tree(&local, kind)
             }
         };
-        let order = match tree {
-            Tree::Cw(ref t) => t.primitive_indices.clone(),
-            Tree::Bin(ref t) => t.primitive_indices.clone(),
-        };
-        // The tree's primitives are renumbered by the caller; the map is not needed
-        // for traversal.
-        let tree = match tree {
+        // The tree's primitives are renumbered by the caller, so a CWBVH needs its
+        // map no longer: hand it over. (obvhs's BVH2 traversal keeps its own.)
+        let (tree, order) = match tree {
             Tree::Cw(mut t) => {
-                t.primitive_indices = Vec::new();
-                Tree::Cw(t)
+                let order = std::mem::take(&mut t.primitive_indices);
+                (Tree::Cw(t), order)
             }
-            bin => bin,
+            Tree::Bin(t) => {
+                let order = t.primitive_indices.clone();
+                (Tree::Bin(t), order)
+            }
         };
         debug_assert_eq!(order.len(), n);
         let kind = match tree {

@@ -154,13 +154,12 @@ impl Mesh {
         let triangles: Vec<[u32; 3]> = order.iter().map(|&i| triangles[i as usize]).collect();
         // With no face map (every face one triangle), the face of a triangle is its
         // input index.
+        let tags = tags.map_or_else(Vec::new, |t| order.iter().map(|&i| t[i as usize]).collect());
         let faces = if faces.is_empty() {
-            order.clone()
+            order
         } else {
             order.iter().map(|&i| faces[i as usize]).collect()
         };
-        let tags = tags.map_or_else(Vec::new, |t| order.iter().map(|&i| t[i as usize]).collect());
-        drop(order);
         // A compact mesh reads corners through the point indices: number the points
         // in the order the triangles (in BVH order) first use them, so that corners
         // read together lie together.
@@ -205,8 +204,14 @@ impl Mesh {
     fn corners(&self, i: usize) -> [DVec3; 3] {
         match self.corners.get(i) {
             Some(&corners) => corners,
-            None => self.triangles[i].map(|p| self.points[p as usize]),
+            None => self.indexed_corners(i),
         }
+    }
+
+    /// The corner positions of triangle `i`, through its point indices.
+    #[inline(always)]
+    fn indexed_corners(&self, i: usize) -> [DVec3; 3] {
+        self.triangles[i].map(|p| self.points[p as usize])
     }
 
     /// The nearest crossing with `t_min < t < t_max`.
@@ -222,8 +227,7 @@ impl Mesh {
         // The layout is chosen once per query, not per triangle: a branch per
         // triangle measured 9% slower on coherent rays.
         if self.corners.is_empty() {
-            let indexed = |i: usize| self.triangles[i].map(|p| self.points[p as usize]);
-            self.closest_triangle_by(ray, t_min, t_max, indexed)
+            self.closest_triangle_by(ray, t_min, t_max, |i| self.indexed_corners(i))
         } else {
             self.closest_triangle_by(ray, t_min, t_max, |i| self.corners[i])
         }
@@ -275,9 +279,8 @@ impl Mesh {
         let test = WatertightRay::new(ray);
         let crosses = |[a, b, c]: [DVec3; 3]| test.intersect(a, b, c, t_min, t_max).is_some();
         if self.corners.is_empty() {
-            self.bvh.any_hit(ray, t_min, t_max, |i| {
-                crosses(self.triangles[i].map(|p| self.points[p as usize]))
-            })
+            self.bvh
+                .any_hit(ray, t_min, t_max, |i| crosses(self.indexed_corners(i)))
         } else {
             self.bvh
                 .any_hit(ray, t_min, t_max, |i| crosses(self.corners[i]))

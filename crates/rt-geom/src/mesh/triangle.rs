@@ -99,7 +99,7 @@ impl WatertightRay {
 
     /// The crossing of the ray with triangle `(a, b, c)` with `t_min < t < t_max`, if
     /// any. Edge-on triangles (whose projection has no area) are never hit. Always
-    /// inlined: as a call it measured 10-15% slower on coherent rays.
+    /// inlined: as a call it measured up to 12% slower on coherent rays.
     #[inline(always)]
     pub fn intersect(
         &self,

@@ -118,7 +118,7 @@ pub struct ImportOptions<'a> {
     /// face numbers no longer follow the file's.
     pub skip_degenerate_faces: bool,
     /// Build a compact mesh (see `rt_geom::MeshBuilder::compact`): about 45 instead of
-    /// about 120 bytes per triangle, for somewhat lower ray throughput.
+    /// about 115 bytes per triangle, for somewhat lower ray throughput.
     pub compact: bool,
 }
 
