@@ -67,14 +67,48 @@ impl Cuboid {
     ///   entering and a leaving crossing at the same `t`, like a sphere's tangent.
     #[inline]
     fn crossings(&self, ray: &Ray) -> Option<(Crossing, Crossing)> {
-        let mut enter = Crossing {
-            t: f64::NEG_INFINITY,
-            normal: DVec3::ZERO,
+        let (near, far) = self.slab_times(ray)?;
+        let (enter, leave) = (max3(near), min3(far));
+        if !(enter <= leave) {
+            return None;
+        }
+        // The lowest axis whose slab gives the entry (or exit) names the face: the
+        // tie rule above. Comparing with the maximum found is exact.
+        let face = |times: [f64; 3], t: f64, outward: f64| {
+            let axis = if times[0] == t {
+                0
+            } else if times[1] == t {
+                1
+            } else {
+                2
+            };
+            let mut normal = DVec3::ZERO;
+            normal[axis] = if ray.dir[axis] > 0.0 {
+                outward
+            } else {
+                -outward
+            };
+            normal
         };
-        let mut leave = Crossing {
-            t: f64::INFINITY,
-            normal: DVec3::ZERO,
-        };
+        Some((
+            Crossing {
+                t: enter,
+                normal: face(near, enter, -1.0),
+            },
+            Crossing {
+                t: leave,
+                normal: face(far, leave, 1.0),
+            },
+        ))
+    }
+
+    /// Each slab's entry and exit parameters along the ray (`-inf` and `+inf` for an
+    /// axis the ray runs parallel to, inside the slab), or `None` if the ray runs
+    /// parallel to a slab outside it. See [`Cuboid::crossings`] for the rules.
+    #[inline]
+    fn slab_times(&self, ray: &Ray) -> Option<([f64; 3], [f64; 3])> {
+        let mut near = [f64::NEG_INFINITY; 3];
+        let mut far = [f64::INFINITY; 3];
         for axis in 0..3 {
             let (o, d) = (ray.origin[axis], ray.dir[axis]);
             let (lo, hi) = (self.min[axis], self.max[axis]);
@@ -84,25 +118,19 @@ impl Cuboid {
                 }
                 continue;
             }
-            let (near, far, sign) = if d > 0.0 {
-                (lo, hi, 1.0)
-            } else {
-                (hi, lo, -1.0)
-            };
-            let t_near = (near - o) / d;
-            let t_far = (far - o) / d;
-            if t_near > enter.t {
-                enter.t = t_near;
-                enter.normal = DVec3::ZERO;
-                enter.normal[axis] = -sign;
-            }
-            if t_far < leave.t {
-                leave.t = t_far;
-                leave.normal = DVec3::ZERO;
-                leave.normal[axis] = sign;
-            }
+            let (t_lo, t_hi) = ((lo - o) / d, (hi - o) / d);
+            (near[axis], far[axis]) = if d > 0.0 { (t_lo, t_hi) } else { (t_hi, t_lo) };
         }
-        (enter.t <= leave.t).then_some((enter, leave))
+        Some((near, far))
+    }
+
+    /// The parameters where the ray's line enters and leaves the box, without the
+    /// faces' normals: what a shadow ray needs.
+    #[inline]
+    fn crossing_times(&self, ray: &Ray) -> Option<(f64, f64)> {
+        let (near, far) = self.slab_times(ray)?;
+        let (enter, leave) = (max3(near), min3(far));
+        (enter <= leave).then_some((enter, leave))
     }
 
     /// The nearest crossing with `t_min < t < t_max`.
@@ -116,8 +144,8 @@ impl Cuboid {
     /// crossings alone, no hit record.
     #[inline]
     pub fn any_hit(&self, ray: &Ray, t_min: f64, t_max: f64) -> bool {
-        self.crossings(ray)
-            .and_then(|pair| nearest_of_pair(pair, |c| c.t, t_min, t_max))
+        self.crossing_times(ray)
+            .and_then(|pair| nearest_of_pair(pair, |t| *t, t_min, t_max))
             .is_some()
     }
 
@@ -154,6 +182,18 @@ impl Cuboid {
     pub fn bounds(&self) -> Aabb {
         Aabb::from_corners(self.min, self.max)
     }
+}
+
+/// The largest of three parameters, ignoring NaN (none arises: see `slab_times`).
+#[inline]
+fn max3(t: [f64; 3]) -> f64 {
+    t[0].max(t[1]).max(t[2])
+}
+
+/// The smallest of three parameters.
+#[inline]
+fn min3(t: [f64; 3]) -> f64 {
+    t[0].min(t[1]).min(t[2])
 }
 
 #[inline]

@@ -290,3 +290,166 @@ proptest! {
         check_solid(&spec, &t, &ray)?;
     }
 }
+
+/// A copy of `mesh` (same points and triangles, faces as triangles) with every point
+/// moved by `map`, traced by its face planes or not.
+fn rebuilt(mesh: &Mesh, map: impl Fn(DVec3) -> DVec3, planes: bool) -> Mesh {
+    let mut b = MeshBuilder::new().with_convex_planes(planes);
+    for (i, &p) in mesh.points().iter().enumerate() {
+        b.add_point(i, map(p)).unwrap();
+    }
+    for t in 0..mesh.triangle_count() {
+        b.add_triangle(mesh.triangle(t)).unwrap();
+    }
+    b.build().unwrap()
+}
+
+/// Small convex meshes are traced by their face planes; the answers are those of the
+/// BVH with the watertight triangle test: the same `t` (to 1e-12 relative), sense, and
+/// face plane (or, at an edge, a plane through the same point), the same shadow-ray and
+/// containment answers, the same crossings for set operators. Checked on the five
+/// polyhedra and an affinely squashed dodecahedron, over random rays from outside and
+/// inside; non-convex and many-faced meshes keep their BVH.
+#[test]
+fn face_planes_answer_as_the_bvh_does() {
+    let mut rng = Rng(0xface);
+    let squash = |p: DVec3| DVec3::new(1.7 * p.x + 0.3 * p.y, 0.6 * p.y, 1.1 * p.z - 0.2 * p.x);
+    let mut meshes: Vec<(String, Mesh)> = kinds()
+        .iter()
+        .map(|k| {
+            (
+                k.name.to_string(),
+                (k.make)(DVec3::new(0.5, -0.25, 2.0), 1.3)
+                    .unwrap()
+                    .build()
+                    .unwrap(),
+            )
+        })
+        .collect();
+    let dodeca = polyhedra::dodecahedron(DVec3::ZERO, 1.0)
+        .unwrap()
+        .build()
+        .unwrap();
+    meshes.push((
+        "squashed dodecahedron".into(),
+        rebuilt(&dodeca, squash, true),
+    ));
+    let expected_planes = [4, 6, 8, 20, 12, 12];
+    let mut hits_a = Vec::new();
+    let mut hits_b = Vec::new();
+    for ((name, planes), want) in meshes.iter().zip(expected_planes) {
+        assert_eq!(planes.convex_planes(), Some(want), "{name}");
+        let bvh = rebuilt(planes, |p| p, false);
+        assert_eq!(bvh.convex_planes(), None);
+        let b = planes.bounds();
+        let (centre, size) = (b.center(), (b.max - b.min).max_element());
+        let mut edge_ties = 0;
+        for k in 0..20_000 {
+            let origin = if k % 3 == 0 {
+                centre + 0.2 * size * rng.unit_vector() * rng.uniform(0.0, 1.0)
+            } else {
+                centre + 2.0 * size * rng.unit_vector()
+            };
+            let aim = centre + 0.6 * size * rng.unit_vector() * rng.uniform(0.0, 1.0);
+            let ray = rt_math::Ray::new(origin, aim - origin);
+            let t_max = if k % 5 == 0 {
+                rng.uniform(0.0, 2.0)
+            } else {
+                f64::INFINITY
+            };
+            let (a, e) = (
+                planes.closest_hit(&ray, 0.0, t_max),
+                bvh.closest_hit(&ray, 0.0, t_max),
+            );
+            match (a, e) {
+                (None, None) => {}
+                (Some(a), Some(e)) => {
+                    assert!(
+                        (a.t - e.t).abs() <= 1e-12 * e.t.abs().max(1.0),
+                        "{name} {ray:?}: {a:?} {e:?}"
+                    );
+                    assert_eq!(a.entering, e.entering, "{name} {ray:?}");
+                    assert_eq!(a.tag, e.tag);
+                    if (a.normal - e.normal).length() > 1e-12 {
+                        // Two faces meet here: the point lies on the BVH face's plane.
+                        let off = e.normal.dot(a.point - e.point).abs();
+                        assert!(off <= 1e-12 * size, "{name} {ray:?}: {a:?} {e:?}");
+                        edge_ties += 1;
+                    }
+                }
+                _ => panic!("{name} {ray:?}: planes {a:?}, BVH {e:?}"),
+            }
+            assert_eq!(
+                planes.any_hit(&ray, 0.0, t_max),
+                bvh.any_hit(&ray, 0.0, t_max),
+                "{name} {ray:?}"
+            );
+            hits_a.clear();
+            hits_b.clear();
+            planes.append_hits(&ray, 0.0, t_max, &mut hits_a);
+            bvh.append_hits(&ray, 0.0, t_max, &mut hits_b);
+            let senses = |h: &[rt_geom::Hit]| h.iter().map(|h| h.entering).collect::<Vec<_>>();
+            assert_eq!(senses(&hits_a), senses(&hits_b), "{name} {ray:?}");
+            for (a, e) in hits_a.iter().zip(&hits_b) {
+                assert!(
+                    (a.t - e.t).abs() <= 1e-12 * e.t.abs().max(1.0),
+                    "{name} {ray:?}"
+                );
+            }
+            let p = centre + 0.7 * size * rng.unit_vector() * rng.uniform(0.0, 1.0);
+            assert_eq!(planes.contains(p), bvh.contains(p), "{name} {p}");
+        }
+        assert!(edge_ties < 20, "{name}: {edge_ties} hits on edges");
+    }
+    // A corner pushed in to the centre makes a closed mesh non-convex; many faces
+    // make the planes slower.
+    let dented = rebuilt(
+        &(kinds()[1].make)(DVec3::ZERO, 1.0)
+            .unwrap()
+            .build()
+            .unwrap(),
+        |p| {
+            if p == DVec3::ONE {
+                DVec3::ZERO
+            } else {
+                p
+            }
+        },
+        true,
+    );
+    assert!(dented.is_closed());
+    assert_eq!(dented.convex_planes(), None);
+    let ball = polyhedra::icosphere(DVec3::ZERO, 1.0, 1)
+        .unwrap()
+        .build()
+        .unwrap();
+    assert_eq!(ball.convex_planes(), None, "80 faces");
+}
+
+/// A small deterministic generator (SplitMix64, Steele, Lea, Flood, OOPSLA 2014).
+struct Rng(u64);
+
+impl Rng {
+    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
+        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        lo + (hi - lo) * ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    /// Uniform on the unit sphere.
+    fn unit_vector(&mut self) -> DVec3 {
+        loop {
+            let v = DVec3::new(
+                self.uniform(-1.0, 1.0),
+                self.uniform(-1.0, 1.0),
+                self.uniform(-1.0, 1.0),
+            );
+            let l = v.length_squared();
+            if l > 1e-6 && l <= 1.0 {
+                return v / l.sqrt();
+            }
+        }
+    }
+}

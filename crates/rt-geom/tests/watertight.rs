@@ -2,11 +2,13 @@
 //! at vertices and along edges, and cross the surface exactly once on the way out.
 //!
 //! One million rays in all (the default; about a second in the test profile), spread
-//! over a 20,480-triangle icosphere and the five regular polyhedra. Set
-//! `RT_SLOW_TESTS=1` to trace ten times as many.
+//! over a 20,480-triangle icosphere and the five regular polyhedra, each polyhedron
+//! traced both by its face planes (the default for small convex meshes) and through
+//! its BVH with the watertight triangle test. Set `RT_SLOW_TESTS=1` to trace ten
+//! times as many.
 
-use rt_geom::Mesh;
 use rt_geom::mesh::polyhedra;
+use rt_geom::{Mesh, MeshBuilder};
 use rt_math::{DVec3, Ray};
 
 /// A small deterministic generator (SplitMix64, Steele, Lea, Flood, OOPSLA 2014).
@@ -58,7 +60,7 @@ fn total_rays() -> usize {
 
 /// A closed convex mesh with a ball around `center` of `inner` radius inside it.
 struct Case {
-    name: &'static str,
+    name: String,
     mesh: Mesh,
     center: DVec3,
     inner: f64,
@@ -69,15 +71,15 @@ fn cases() -> Vec<Case> {
     let s = 1.3;
     let phi = (1.0 + 5f64.sqrt()) / 2.0;
     let build = |b: Result<rt_geom::MeshBuilder, rt_geom::MeshError>| b.unwrap().build().unwrap();
-    vec![
+    let cases = vec![
         Case {
-            name: "icosphere",
+            name: "icosphere".into(),
             mesh: build(polyhedra::icosphere(c, 2.0, 5)),
             center: c,
             inner: 1.99,
         },
         Case {
-            name: "tetrahedron",
+            name: "tetrahedron".into(),
             mesh: build(polyhedra::tetrahedron(c, s)),
             center: c,
             inner: 0.99 * s / 3f64.sqrt(),
@@ -85,30 +87,53 @@ fn cases() -> Vec<Case> {
         Case {
             // Integer coordinates: rays from dyadic points meet edges and vertices
             // exactly.
-            name: "cube",
+            name: "cube".into(),
             mesh: build(polyhedra::cube(DVec3::ZERO, 1.0)),
             center: DVec3::ZERO,
             inner: 0.99,
         },
         Case {
-            name: "octahedron",
+            name: "octahedron".into(),
             mesh: build(polyhedra::octahedron(c, s)),
             center: c,
             inner: 0.99 * s / 3f64.sqrt(),
         },
         Case {
-            name: "icosahedron",
+            name: "icosahedron".into(),
             mesh: build(polyhedra::icosahedron(c, s)),
             center: c,
             inner: 0.99 * s * phi * phi / 3f64.sqrt(),
         },
         Case {
-            name: "dodecahedron",
+            name: "dodecahedron".into(),
             mesh: build(polyhedra::dodecahedron(c, s)),
             center: c,
             inner: 0.99 * s * phi / (3.0 - phi).sqrt(),
         },
-    ]
+    ];
+    // Each polyhedron again, through its BVH and triangles.
+    let mut all = Vec::new();
+    for case in cases {
+        if case.mesh.convex_planes().is_some() {
+            let mut b = MeshBuilder::new().with_convex_planes(false);
+            for (i, &p) in case.mesh.points().iter().enumerate() {
+                b.add_point(i, p).unwrap();
+            }
+            for t in 0..case.mesh.triangle_count() {
+                b.add_triangle(case.mesh.triangle(t)).unwrap();
+            }
+            let mesh = b.build().unwrap();
+            assert!(mesh.convex_planes().is_none());
+            all.push(Case {
+                name: format!("{} (BVH)", case.name),
+                mesh,
+                center: case.center,
+                inner: case.inner,
+            });
+        }
+        all.push(case);
+    }
+    all
 }
 
 /// The aim of a ray: a random direction, a vertex, a point on an edge.
@@ -126,7 +151,7 @@ fn shoot(case: &Case, n: usize, rng: &mut Rng, hits: &mut Vec<rt_geom::Hit>) -> 
     let mut failures = Vec::new();
     for k in 0..n {
         let aim = [Aim::Random, Aim::Vertex, Aim::Edge][k % 3];
-        let origin = if k % 7 == 0 && case.name == "cube" {
+        let origin = if k % 7 == 0 && case.name.starts_with("cube") {
             // Dyadic origins: exact ray directions to the cube's integer vertices.
             DVec3::new(
                 (rng.range(-0.9, 0.9) * 64.0).round() / 64.0,
@@ -201,41 +226,49 @@ fn no_ray_escapes_a_closed_mesh() {
 fn rays_along_edges_and_through_vertices_of_the_unit_cube() {
     // Exact cases, all in integers: from the centre through every vertex and every
     // edge midpoint; from outside, along edge lines and face planes (grazing).
-    let cube = polyhedra::cube(DVec3::ZERO, 1.0).unwrap().build().unwrap();
-    let mut hits = Vec::new();
-    for x in [-1.0, 0.0, 1.0] {
-        for y in [-1.0, 0.0, 1.0] {
-            for z in [-1.0, 0.0, 1.0] {
-                let dir = DVec3::new(x, y, z);
-                if dir == DVec3::ZERO {
-                    continue;
+    // By the face planes and through the BVH alike.
+    for planes in [true, false] {
+        let cube = polyhedra::cube(DVec3::ZERO, 1.0)
+            .unwrap()
+            .with_convex_planes(planes)
+            .build()
+            .unwrap();
+        assert_eq!(cube.convex_planes(), planes.then_some(6));
+        let mut hits = Vec::new();
+        for x in [-1.0, 0.0, 1.0] {
+            for y in [-1.0, 0.0, 1.0] {
+                for z in [-1.0, 0.0, 1.0] {
+                    let dir = DVec3::new(x, y, z);
+                    if dir == DVec3::ZERO {
+                        continue;
+                    }
+                    let ray = Ray::new(DVec3::ZERO, dir);
+                    let hit = cube.closest_hit(&ray, 0.0, f64::INFINITY).unwrap();
+                    assert!(!hit.entering && hit.t == 1.0, "{dir}: {hit:?}");
+                    hits.clear();
+                    cube.append_hits(&ray, 0.0, f64::INFINITY, &mut hits);
+                    assert_eq!(hits.len(), 1, "{dir}: {hits:?}");
+                    // From outside through the same point and on: in and out once each.
+                    let ray = Ray::new(-3.0 * dir, dir);
+                    hits.clear();
+                    cube.append_hits(&ray, 0.0, f64::INFINITY, &mut hits);
+                    let senses: Vec<bool> = hits.iter().map(|h| h.entering).collect();
+                    assert_eq!(senses, [true, false], "{dir}: {hits:?}");
                 }
-                let ray = Ray::new(DVec3::ZERO, dir);
-                let hit = cube.closest_hit(&ray, 0.0, f64::INFINITY).unwrap();
-                assert!(!hit.entering && hit.t == 1.0, "{dir}: {hit:?}");
-                hits.clear();
-                cube.append_hits(&ray, 0.0, f64::INFINITY, &mut hits);
-                assert_eq!(hits.len(), 1, "{dir}: {hits:?}");
-                // From outside through the same point and on: in and out once each.
-                let ray = Ray::new(-3.0 * dir, dir);
-                hits.clear();
-                cube.append_hits(&ray, 0.0, f64::INFINITY, &mut hits);
-                let senses: Vec<bool> = hits.iter().map(|h| h.entering).collect();
-                assert_eq!(senses, [true, false], "{dir}: {hits:?}");
             }
         }
-    }
-    // Along an edge line and within a face plane: the ray touches the surface along a
-    // segment, which counts as no crossing (or as an entry and an exit).
-    for (origin, dir) in [
-        (DVec3::new(-3.0, 1.0, 1.0), DVec3::X),
-        (DVec3::new(-3.0, 1.0, 0.25), DVec3::X),
-        (DVec3::new(-3.0, -1.0, -3.0), DVec3::new(1.0, 0.0, 1.0)),
-        (DVec3::new(1.0, 1.0, -5.0), DVec3::Z),
-    ] {
-        hits.clear();
-        cube.append_hits(&Ray::new(origin, dir), 0.0, f64::INFINITY, &mut hits);
-        let net: i32 = hits.iter().map(|h| if h.entering { 1 } else { -1 }).sum();
-        assert_eq!(net, 0, "{origin} {dir}: {hits:?}");
+        // Along an edge line and within a face plane: the ray touches the surface along a
+        // segment, which counts as no crossing (or as an entry and an exit).
+        for (origin, dir) in [
+            (DVec3::new(-3.0, 1.0, 1.0), DVec3::X),
+            (DVec3::new(-3.0, 1.0, 0.25), DVec3::X),
+            (DVec3::new(-3.0, -1.0, -3.0), DVec3::new(1.0, 0.0, 1.0)),
+            (DVec3::new(1.0, 1.0, -5.0), DVec3::Z),
+        ] {
+            hits.clear();
+            cube.append_hits(&Ray::new(origin, dir), 0.0, f64::INFINITY, &mut hits);
+            let net: i32 = hits.iter().map(|h| if h.entering { 1 } else { -1 }).sum();
+            assert_eq!(net, 0, "{origin} {dir}: {hits:?}");
+        }
     }
 }

@@ -178,6 +178,8 @@ pub struct MeshBuilder {
     tag: SurfaceTag,
     bvh: Option<BvhKind>,
     compact: bool,
+    /// Set to refuse the convex planes (`with_convex_planes(false)`).
+    no_planes: bool,
 }
 
 impl MeshBuilder {
@@ -200,6 +202,16 @@ impl MeshBuilder {
     /// `RTC_SCENE_FLAG_COMPACT` makes the same trade.
     pub fn compact(mut self) -> Self {
         self.compact = true;
+        self
+    }
+
+    /// Whether a closed convex mesh of at most 32 face planes (coplanar triangles of
+    /// one tag count once) and no vertex normals is traced as the intersection of its
+    /// face planes instead of through its BVH: the same surface, several times faster
+    /// (see [`Mesh::convex_planes`]). On by default; off, for tests and measurements
+    /// of the BVH path.
+    pub fn with_convex_planes(mut self, on: bool) -> Self {
+        self.no_planes = !on;
         self
     }
 
@@ -411,6 +423,7 @@ impl MeshBuilder {
             face_count: self.face_count,
             kind: self.bvh.unwrap_or(BvhKind::Wide),
             compact: self.compact,
+            planes: !self.no_planes,
         }))
     }
 }

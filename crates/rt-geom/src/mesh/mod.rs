@@ -21,6 +21,7 @@
 //! ```
 
 mod builder;
+mod convex;
 
 pub mod polyhedra;
 pub mod triangle;
@@ -29,7 +30,9 @@ pub use crate::bvh::BvhKind;
 pub use builder::{MeshBuilder, MeshError};
 
 use crate::bvh::Bvh;
+use crate::hit::{for_each_of_pair, nearest_of_pair};
 use crate::{Aabb, Hit, SurfaceTag};
+use convex::ConvexPlanes;
 use rt_math::{DVec3, Ray};
 use std::fmt;
 use triangle::{WatertightRay, closest_point, triangle_normal};
@@ -83,6 +86,9 @@ pub struct Mesh {
     /// The distance below which a point counts as on the surface.
     on_surface: f64,
     bvh: Bvh,
+    /// For a closed convex mesh of few faces, its face planes, which answer every ray
+    /// query in place of the BVH (see `convex.rs`).
+    convex: Option<ConvexPlanes>,
 }
 
 impl fmt::Debug for Mesh {
@@ -94,6 +100,10 @@ impl fmt::Debug for Mesh {
             .field("vertex_normals", &self.normals.is_some())
             .field("closed", &self.closed)
             .field("bvh", &self.bvh)
+            .field(
+                "convex_planes",
+                &self.convex.as_ref().map(ConvexPlanes::len),
+            )
             .finish()
     }
 }
@@ -124,6 +134,8 @@ struct Parts {
     face_count: usize,
     kind: BvhKind,
     compact: bool,
+    /// Whether a closed convex mesh of few faces may be traced by its planes.
+    planes: bool,
 }
 
 impl Mesh {
@@ -139,6 +151,7 @@ impl Mesh {
             face_count,
             kind,
             compact,
+            planes,
         } = parts;
         // One tag for all: keep none per triangle.
         let tags = tags.filter(|t| t.iter().any(|&x| x != t[0]));
@@ -183,6 +196,16 @@ impl Mesh {
             .max(b.max.abs())
             .max(b.max - b.min)
             .max_element();
+        let on_surface = ON_SURFACE * size;
+        // Vertex normals interpolate over the triangle actually hit, which the planes
+        // do not tell apart on a face of several triangles.
+        let convex = if planes && closed && normals.is_none() {
+            let corners_of = |i: usize| triangles[i].map(|p| points[p as usize]);
+            let tag_of = |i: usize| tags.get(i).copied().unwrap_or(tag);
+            ConvexPlanes::of(&points, corners_of, tag_of, triangles.len(), size)
+        } else {
+            None
+        };
         Mesh {
             points,
             normals,
@@ -194,8 +217,9 @@ impl Mesh {
             interior_tag,
             face_count,
             closed,
-            on_surface: ON_SURFACE * size,
+            on_surface,
             bvh,
+            convex,
         }
     }
 
@@ -224,6 +248,14 @@ impl Mesh {
     /// The first stage of [`Mesh::closest_hit`]: which triangle is hit nearest, and
     /// where, without the surface record.
     pub fn closest_triangle(&self, ray: &Ray, t_min: f64, t_max: f64) -> Option<TriangleHit> {
+        if let Some(convex) = &self.convex {
+            let (t, entering) = nearest_of_pair(convex.span(ray)?, |t| *t, t_min, t_max)?;
+            return Some(TriangleHit {
+                triangle: convex.triangle_at(ray, t, entering) as usize,
+                t,
+                entering,
+            });
+        }
         // The layout is chosen once per query, not per triangle: a branch per
         // triangle measured 9% slower on coherent rays.
         if self.corners.is_empty() {
@@ -276,6 +308,11 @@ impl Mesh {
     /// True if any triangle crosses the ray with `t_min < t < t_max` (shadow rays:
     /// stops at the first one found, in no particular order).
     pub fn any_hit(&self, ray: &Ray, t_min: f64, t_max: f64) -> bool {
+        if let Some(convex) = &self.convex {
+            return convex
+                .span(ray)
+                .is_some_and(|span| nearest_of_pair(span, |t| *t, t_min, t_max).is_some());
+        }
         let test = WatertightRay::new(ray);
         let crosses = |[a, b, c]: [DVec3; 3]| test.intersect(a, b, c, t_min, t_max).is_some();
         if self.corners.is_empty() {
@@ -292,6 +329,30 @@ impl Mesh {
     /// surface (touching a silhouette edge) reports nothing there. Allocates only if
     /// `out` must grow.
     pub fn append_hits(&self, ray: &Ray, t_min: f64, t_max: f64, out: &mut Vec<Hit>) {
+        if let Some(convex) = &self.convex {
+            // A line that only touches the solid (an edge or a vertex) enters and
+            // leaves at once: a graze, which reports nothing, as below.
+            if let Some(span) = convex
+                .span(ray)
+                .filter(|(enter, leave)| leave - enter > SAME_T * leave.abs().max(1.0))
+            {
+                for_each_of_pair(
+                    span,
+                    |t| *t,
+                    t_min,
+                    t_max,
+                    |t, entering| {
+                        let hit = TriangleHit {
+                            triangle: convex.triangle_at(ray, t, entering) as usize,
+                            t,
+                            entering,
+                        };
+                        out.push(self.hit_record(ray, &hit));
+                    },
+                );
+            }
+            return;
+        }
         let start = out.len();
         let test = WatertightRay::new(ray);
         self.bvh.for_each_candidate(ray, t_min, t_max, |i| {
@@ -343,6 +404,9 @@ impl Mesh {
         let near = Aabb::from_corners(b.min - self.on_surface, b.max + self.on_surface);
         if !self.closed || !near.contains(point) {
             return false;
+        }
+        if let Some(convex) = &self.convex {
+            return convex.contains(point, self.on_surface);
         }
         for dir in CONTAINS_DIRECTIONS {
             match self.crossing_number(point, dir) {
@@ -429,6 +493,13 @@ impl Mesh {
             + self.faces.capacity() * size_of::<u32>()
             + self.tags.capacity() * size_of::<SurfaceTag>()
             + self.bvh.heap_bytes()
+            + self.convex.as_ref().map_or(0, ConvexPlanes::heap_bytes)
+    }
+
+    /// The number of face planes that trace the mesh in place of its BVH, if it is a
+    /// closed convex mesh of few faces (see [`MeshBuilder::with_convex_planes`]).
+    pub fn convex_planes(&self) -> Option<usize> {
+        self.convex.as_ref().map(ConvexPlanes::len)
     }
 
     /// The number of triangles (a quad counts two, a pentagon three).

@@ -1,0 +1,166 @@
+//! Cost per ray of the shapes' queries (closest hit with a full record, any hit) on a
+//! fixed pseudo-random batch of rays aimed near each solid, about half of them hitting,
+//! as a camera or shadow ray sees them. Measures only; asserts nothing.
+
+use std::hint::black_box;
+
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use rt_geom::csg::SetOp;
+use rt_geom::mesh::polyhedra;
+use rt_geom::{Aggregate, Cuboid, Hit, Shape, Solid, Sphere, Torus, Transform};
+use rt_math::{DVec3, Ray};
+
+/// Rays per batch.
+const BATCH: usize = 1024;
+
+/// A 64-bit linear congruential generator (Knuth's MMIX constants), fixed seed.
+struct Lcg(u64);
+
+impl Lcg {
+    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
+        self.0 = self
+            .0
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(1_442_695_040_888_963_407);
+        let unit = (self.0 >> 11) as f64 / (1u64 << 53) as f64;
+        lo + (hi - lo) * unit
+    }
+
+    fn point_in(&mut self, centre: DVec3, half: f64) -> DVec3 {
+        centre
+            + DVec3::new(
+                self.uniform(-half, half),
+                self.uniform(-half, half),
+                self.uniform(-half, half),
+            )
+    }
+}
+
+/// Rays from around the eye at the origin towards points in a box of half-size `half`
+/// around `centre`, which holds the solid with some margin.
+fn rays(centre: DVec3, half: f64) -> Vec<Ray> {
+    let mut rng = Lcg(0x5eed);
+    (0..BATCH)
+        .map(|_| {
+            let origin = rng.point_in(DVec3::ZERO, 0.5);
+            Ray::new(origin, rng.point_in(centre, half) - origin)
+        })
+        .collect()
+}
+
+fn placed(solid: Solid, centre: DVec3) -> Solid {
+    let turn = Transform::rotate_about(DVec3::ZERO, DVec3::new(1.0, 0.3, 0.2), 37.0)
+        .expect("a valid axis");
+    solid
+        .transformed(turn)
+        .transformed(Transform::translate(centre))
+}
+
+fn solids() -> Vec<(&'static str, Solid)> {
+    let centre = DVec3::new(0.0, 0.0, -20.0);
+    let ball = |c: DVec3, r: f64| Solid::leaf(Shape::Sphere(Sphere::new(c, r)), 0);
+    let torus = Solid::leaf(Shape::Torus(Torus::new(3.0, 1.0)), 0);
+    let bite = Solid::csg(
+        SetOp::Difference,
+        torus.clone(),
+        ball(DVec3::new(-3.0, 0.0, 0.0), 1.5),
+    );
+    let mesh = |b: Result<rt_geom::mesh::MeshBuilder, _>| {
+        Solid::Mesh(std::sync::Arc::new(
+            b.expect("a valid polyhedron")
+                .build()
+                .expect("a valid mesh"),
+        ))
+    };
+    vec![
+        ("sphere", ball(centre, 3.0)),
+        (
+            "cuboid",
+            placed(
+                Solid::leaf(Shape::Cuboid(Cuboid::from_half_sizes(3.0, 2.0, 1.0)), 0),
+                centre,
+            ),
+        ),
+        ("torus", placed(torus, centre)),
+        ("donutbite", placed(bite, centre)),
+        ("icosahedron", mesh(polyhedra::icosahedron(centre, 2.0))),
+        ("dodecahedron", mesh(polyhedra::dodecahedron(centre, 2.0))),
+    ]
+}
+
+fn shapes(c: &mut Criterion) {
+    let mut group = c.benchmark_group("shapes");
+    group.throughput(Throughput::Elements(BATCH as u64));
+    let batch = rays(DVec3::new(0.0, 0.0, -20.0), 5.0);
+    let mut scratch: Vec<Hit> = Vec::new();
+    for (name, solid) in solids() {
+        group.bench_function(format!("{name}/closest"), |b| {
+            b.iter(|| {
+                let mut n = 0usize;
+                for ray in &batch {
+                    n += usize::from(
+                        solid
+                            .closest_hit(black_box(ray), 0.0, f64::INFINITY, &mut scratch)
+                            .is_some(),
+                    );
+                }
+                n
+            })
+        });
+        group.bench_function(format!("{name}/any"), |b| {
+            b.iter(|| {
+                let mut n = 0usize;
+                for ray in &batch {
+                    n += usize::from(solid.any_hit(black_box(ray), 0.0, 1.0, &mut scratch));
+                }
+                n
+            })
+        });
+    }
+    // The chessboard scene's four solids: a turned board and three balls.
+    let board = Solid::leaf(Shape::Cuboid(Cuboid::from_half_sizes(3.0, 3.0, 0.125)), 0)
+        .transformed(Transform::translate(DVec3::new(-0.35, 0.1, -20.0)))
+        .transformed(
+            Transform::rotate_about(DVec3::new(-0.35, 0.1, -20.0), DVec3::X, -62.0)
+                .expect("a valid axis"),
+        );
+    let scene = Aggregate::new(
+        [-1.8, 0.0, 1.8]
+            .into_iter()
+            .map(|x| {
+                Solid::leaf(
+                    Shape::Sphere(Sphere::new(DVec3::new(x, 0.0, -17.0), 0.72)),
+                    1,
+                )
+            })
+            .chain(std::iter::once(board))
+            .collect(),
+    );
+    let batch = rays(DVec3::new(0.0, 0.0, -19.0), 3.0);
+    group.bench_function("chessboard/closest", |b| {
+        b.iter(|| {
+            let mut n = 0usize;
+            for ray in &batch {
+                n += usize::from(
+                    scene
+                        .closest_hit(black_box(ray), 0.0, f64::INFINITY, &mut scratch)
+                        .is_some(),
+                );
+            }
+            n
+        })
+    });
+    group.bench_function("chessboard/any", |b| {
+        b.iter(|| {
+            let mut n = 0usize;
+            for ray in &batch {
+                n += usize::from(scene.any_hit(black_box(ray), 0.0, 1.0, &mut scratch));
+            }
+            n
+        })
+    });
+    group.finish();
+}
+
+criterion_group!(benches, shapes);
+criterion_main!(benches);
