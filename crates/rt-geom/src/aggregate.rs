@@ -7,8 +7,38 @@
 //! ray. Scenes of a few solids skip the tree: a short list is faster to scan.
 
 use crate::bvh::{Bvh, BvhKind};
-use crate::{Aabb, Hit, Solid, SurfaceTag};
+use crate::hit::NO_SOLID;
+use crate::{Aabb, Escape, Hit, Solid, SurfaceTag};
 use rt_math::{DVec3, Ray};
+
+/// Where a ray starts: on the surface of one of an aggregate's solids (a shadow,
+/// reflected or refracted ray), or anywhere. A ray that leaves a solid it can never
+/// meet again (see [`Solid::escape`]) does not test that solid: a shadow ray from a
+/// sphere towards a light skips the sphere. The answer is the same (that is what
+/// never meeting it again means), for one test less.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Departure {
+    solid: u32,
+    outward: bool,
+}
+
+impl Departure {
+    /// A ray from anywhere: every solid is tested.
+    pub const ANYWHERE: Departure = Departure {
+        solid: NO_SOLID,
+        outward: false,
+    };
+
+    /// A ray leaving `hit`'s surface in direction `dir`, from the hit point stepped
+    /// off the surface to the side `dir` goes to (by [`crate::offset_ray_origin`]).
+    #[inline]
+    pub fn from_hit(hit: &Hit, dir: DVec3) -> Self {
+        Departure {
+            solid: hit.solid,
+            outward: dir.dot(hit.normal) > 0.0,
+        }
+    }
+}
 
 /// Below this many bounded solids, a linear scan beats a tree.
 const MIN_SOLIDS_FOR_BVH: usize = 8;
@@ -22,6 +52,8 @@ pub struct Aggregate {
     unbounded: Vec<Solid>,
     bvh: Option<Bvh>,
     bounds: Aabb,
+    /// [`Solid::escape`] of each solid, bounded ones first.
+    escape: Vec<Escape>,
 }
 
 impl Default for Aggregate {
@@ -53,11 +85,17 @@ impl Aggregate {
                 .collect();
             bvh = Some(tree);
         }
+        let escape = bounded
+            .iter()
+            .chain(&unbounded)
+            .map(Solid::escape)
+            .collect();
         Self {
             bounded,
             unbounded,
             bvh,
             bounds,
+            escape,
         }
     }
 
@@ -76,8 +114,8 @@ impl Aggregate {
         self.len() == 0
     }
 
-    /// The nearest hit with `t_min < t < t_max` on any solid. Ties resolve by the
-    /// aggregate's fixed order, the same on every run and thread.
+    /// The nearest hit with `t_min < t < t_max` on any solid, with [`Hit::solid`] set.
+    /// Ties resolve by the aggregate's fixed order, the same on every run and thread.
     ///
     /// `scratch` is working space for set operators, see [`Solid::closest_hit`].
     pub fn closest_hit(
@@ -87,49 +125,87 @@ impl Aggregate {
         t_max: f64,
         scratch: &mut Vec<Hit>,
     ) -> Option<Hit> {
+        self.closest_hit_from(ray, Departure::ANYWHERE, t_min, t_max, scratch)
+    }
+
+    /// [`Aggregate::closest_hit`] for a ray that starts at `from`.
+    pub fn closest_hit_from(
+        &self,
+        ray: &Ray,
+        from: Departure,
+        t_min: f64,
+        t_max: f64,
+        scratch: &mut Vec<Hit>,
+    ) -> Option<Hit> {
+        let skip = self.skipped(from);
         let mut best: Option<Hit> = None;
         let mut t_far = t_max;
+        let mut consider = |i: usize, solid: &Solid, t_limit: f64| {
+            if i == skip {
+                return None;
+            }
+            let mut hit = solid.closest_hit(ray, t_min, t_limit.min(t_far), scratch)?;
+            hit.solid = i as u32;
+            t_far = hit.t;
+            best = Some(hit);
+            Some(hit.t)
+        };
         match &self.bvh {
             Some(bvh) => bvh.closest_hit(ray, t_min, t_max, |i, t_limit| {
-                let hit = self.bounded[i].closest_hit(ray, t_min, t_limit.min(t_far), scratch)?;
-                t_far = hit.t;
-                best = Some(hit);
-                Some(hit.t)
+                consider(i, &self.bounded[i], t_limit)
             }),
             None => {
-                for solid in &self.bounded {
-                    if let Some(hit) = solid.closest_hit(ray, t_min, t_far, scratch) {
-                        t_far = hit.t;
-                        best = Some(hit);
-                    }
+                for (i, solid) in self.bounded.iter().enumerate() {
+                    consider(i, solid, f64::INFINITY);
                 }
             }
         }
-        for solid in &self.unbounded {
-            if let Some(hit) = solid.closest_hit(ray, t_min, t_far, scratch) {
-                t_far = hit.t;
-                best = Some(hit);
-            }
+        let offset = self.bounded.len();
+        for (i, solid) in self.unbounded.iter().enumerate() {
+            consider(offset + i, solid, f64::INFINITY);
         }
         best
     }
 
     /// True if any surface crosses the ray with `t_min < t < t_max` (shadow rays).
     pub fn any_hit(&self, ray: &Ray, t_min: f64, t_max: f64, scratch: &mut Vec<Hit>) -> bool {
+        self.any_hit_from(ray, Departure::ANYWHERE, t_min, t_max, scratch)
+    }
+
+    /// [`Aggregate::any_hit`] for a ray that starts at `from`.
+    pub fn any_hit_from(
+        &self,
+        ray: &Ray,
+        from: Departure,
+        t_min: f64,
+        t_max: f64,
+        scratch: &mut Vec<Hit>,
+    ) -> bool {
+        let skip = self.skipped(from);
+        let mut crosses =
+            |i: usize, solid: &Solid| i != skip && solid.any_hit(ray, t_min, t_max, scratch);
         let bounded = match &self.bvh {
-            Some(bvh) => bvh.any_hit(ray, t_min, t_max, |i| {
-                self.bounded[i].any_hit(ray, t_min, t_max, scratch)
-            }),
-            None => self
-                .bounded
-                .iter()
-                .any(|s| s.any_hit(ray, t_min, t_max, scratch)),
+            Some(bvh) => bvh.any_hit(ray, t_min, t_max, |i| crosses(i, &self.bounded[i])),
+            None => self.bounded.iter().enumerate().any(|(i, s)| crosses(i, s)),
         };
+        let offset = self.bounded.len();
         bounded
             || self
                 .unbounded
                 .iter()
-                .any(|s| s.any_hit(ray, t_min, t_max, scratch))
+                .enumerate()
+                .any(|(i, s)| crosses(offset + i, s))
+    }
+
+    /// The number of the solid a ray from `from` need not test, or `usize::MAX`.
+    #[inline]
+    fn skipped(&self, from: Departure) -> usize {
+        let i = from.solid as usize;
+        match self.escape.get(i) {
+            Some(Escape::Either) => i,
+            Some(Escape::Outward) if from.outward => i,
+            _ => usize::MAX,
+        }
     }
 
     /// True if some solid contains `point`.

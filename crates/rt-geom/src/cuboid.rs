@@ -205,6 +205,7 @@ fn hit(ray: &Ray, c: Crossing, entering: bool, tag: SurfaceTag) -> Hit {
         normal: c.normal,
         entering,
         tag,
+        solid: crate::hit::NO_SOLID,
         local: point,
         local_normal: c.normal,
     }

@@ -7,6 +7,9 @@ use rt_math::DVec3;
 /// material table). Geometry carries it and never looks at it.
 pub type SurfaceTag = u32;
 
+/// [`Hit::solid`] of a hit found without an aggregate.
+pub const NO_SOLID: u32 = u32::MAX;
+
 /// Where a ray crosses a surface.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Hit {
@@ -20,6 +23,10 @@ pub struct Hit {
     pub entering: bool,
     /// The tag of the leaf solid whose surface this is.
     pub tag: SurfaceTag,
+    /// Which of an [`crate::Aggregate`]'s solids was hit (its number in the
+    /// aggregate's order, see [`crate::Aggregate::solids`]); [`NO_SOLID`] from a query
+    /// on a bare solid. A ray spawned here names it in a [`crate::Departure`].
+    pub solid: u32,
     /// The crossing point in the leaf solid's own coordinates: where the leaf's shape
     /// (or mesh) computed it, before any [`crate::Transform`] above it. Textures are
     /// evaluated here, so a pattern moves, turns and scales with its solid.
@@ -42,6 +49,7 @@ impl Hit {
             normal,
             entering,
             tag,
+            solid: NO_SOLID,
             local: point,
             local_normal: normal,
         }

@@ -69,6 +69,7 @@ impl Plane {
                 normal: self.normal,
                 entering,
                 tag,
+                solid: crate::hit::NO_SOLID,
                 local: point,
                 local_normal: self.normal,
             }

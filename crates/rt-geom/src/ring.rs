@@ -75,6 +75,7 @@ impl Ring {
                 normal,
                 entering: true,
                 tag,
+                solid: crate::hit::NO_SOLID,
                 local: point,
                 local_normal: normal,
             }

@@ -5,6 +5,21 @@ use crate::csg::{Csg, SetOp};
 use crate::{Aabb, Hit, Shape, SurfaceTag, Transform};
 use rt_math::{DVec3, Ray};
 
+/// Which rays that leave a solid's surface can never meet that solid again (see
+/// [`Solid::escape`]): what lets an aggregate skip the solid a shadow or secondary ray
+/// starts on.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Escape {
+    /// None known: a ray may meet the solid again (a torus, a union, a group).
+    Unknown,
+    /// Rays that leave the surface outward: a convex solid, which lies behind the
+    /// tangent plane at every point of its surface.
+    Outward,
+    /// Rays that leave to either side: a flat shape (a ring, a disc, a half-space's
+    /// plane), which lies in its own plane.
+    Either,
+}
+
 /// A solid: a tagged primitive, a solid moved by a transform, a set operation on two
 /// solids, or the complement of one.
 #[derive(Clone, Debug, PartialEq)]
@@ -222,6 +237,54 @@ impl Solid {
             }
             Solid::Complement(_) => None,
             Solid::Group(members) => members.iter().find_map(|m| m.tag_at(point)),
+        }
+    }
+
+    /// Which rays leaving the surface never come back to it (a ray that starts on the
+    /// surface, stepped off it by [`crate::offset_ray_origin`] to the side it goes to):
+    ///
+    /// - [`Escape::Outward`] for convex solids: spheres, spheroids, cuboids, capped
+    ///   cylinders and cones, meshes traced by their face planes (closed and convex,
+    ///   see [`crate::Mesh::convex_planes`]), intersections of convex solids;
+    /// - [`Escape::Either`] for flat ones: rings, discs, planes, and the complement of
+    ///   a plane;
+    /// - [`Escape::Unknown`] otherwise.
+    ///
+    /// Transforms keep the answer: affine maps keep convex sets convex and flat ones
+    /// flat, and the normals, carried by the inverse transpose, outward.
+    pub fn escape(&self) -> Escape {
+        match self {
+            Solid::Leaf { shape, .. } => match shape {
+                Shape::Sphere(_)
+                | Shape::Spheroid(_)
+                | Shape::Cuboid(_)
+                | Shape::Cylinder(_)
+                | Shape::Cone(_) => Escape::Outward,
+                Shape::Ring(_) | Shape::Plane(_) => Escape::Either,
+                Shape::Torus(_) => Escape::Unknown,
+            },
+            Solid::Transformed(boxed) => boxed.1.escape(),
+            Solid::Mesh(mesh) => {
+                if mesh.convex_planes().is_some() {
+                    Escape::Outward
+                } else {
+                    Escape::Unknown
+                }
+            }
+            Solid::Csg(csg) => {
+                let (a, b) = csg.operands();
+                let convex = |s: &Solid| s.escape() == Escape::Outward;
+                if csg.op() == SetOp::Intersection && convex(a) && convex(b) {
+                    Escape::Outward
+                } else {
+                    Escape::Unknown
+                }
+            }
+            Solid::Complement(inner) => match inner.escape() {
+                Escape::Either => Escape::Either,
+                _ => Escape::Unknown,
+            },
+            Solid::Group(_) => Escape::Unknown,
         }
     }
 

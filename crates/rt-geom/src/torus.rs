@@ -268,6 +268,7 @@ fn hit(ray: &Ray, c: &Crossing, tag: SurfaceTag) -> Hit {
         normal,
         entering: c.entering,
         tag,
+        solid: crate::hit::NO_SOLID,
         local: point,
         local_normal: normal,
     }

@@ -409,11 +409,7 @@ fn face_planes_answer_as_the_bvh_does() {
             .build()
             .unwrap(),
         |p| {
-            if p == DVec3::ONE {
-                DVec3::ZERO
-            } else {
-                p
-            }
+            if p == DVec3::ONE { DVec3::ZERO } else { p }
         },
         true,
     );

@@ -51,7 +51,7 @@
 //! it leaves into whatever contains the point past its exit, or the ambient medium.
 
 use crate::{Camera, Light, Material, Rgb};
-use rt_geom::{Aggregate, Hit, SurfaceTag, offset_ray_origin};
+use rt_geom::{Aggregate, Departure, Hit, SurfaceTag, offset_ray_origin};
 use rt_math::{DVec3, Ray};
 
 /// Which solids block the light on its way to a surface.
@@ -163,10 +163,34 @@ impl Scene {
         depth: u32,
         scratch: &mut Vec<Hit>,
     ) -> Rgb {
+        self.trace_from(
+            ray,
+            Departure::ANYWHERE,
+            intensity,
+            medium_ior,
+            depth,
+            scratch,
+        )
+    }
+
+    /// [`Scene::trace_in`] for a ray that starts at `from` (a secondary ray, which
+    /// need not test the solid it leaves when it cannot meet it again).
+    fn trace_from(
+        &self,
+        ray: &Ray,
+        from: Departure,
+        intensity: Rgb,
+        medium_ior: f64,
+        depth: u32,
+        scratch: &mut Vec<Hit>,
+    ) -> Rgb {
         if depth > self.options.max_depth || self.is_dropped(intensity) {
             return Rgb::ZERO;
         }
-        match self.geometry.closest_hit(ray, 0.0, f64::INFINITY, scratch) {
+        match self
+            .geometry
+            .closest_hit_from(ray, from, 0.0, f64::INFINITY, scratch)
+        {
             Some(hit) => self.shade(ray, &hit, intensity, medium_ior, depth, scratch),
             None => intensity * self.background,
         }
@@ -216,16 +240,18 @@ impl Scene {
         }
         let bounce = self.bounce(ray, hit, medium_ior);
         if let Some(refraction) = bounce.refracted {
-            colour += self.trace_in(
+            colour += self.trace_from(
                 &refraction.ray,
+                Departure::from_hit(hit, refraction.ray.dir),
                 refraction.weight * intensity,
                 refraction.ior,
                 depth + 1,
                 scratch,
             );
         }
-        colour += self.trace_in(
+        colour += self.trace_from(
             &bounce.reflected,
+            Departure::from_hit(hit, bounce.reflected.dir),
             bounce.reflected_weight * intensity,
             medium_ior,
             depth + 1,
@@ -342,7 +368,8 @@ impl Scene {
                     }
                     let origin = offset_ray_origin(hit.point, hit.normal, to_light);
                     let shadow = Ray::new(origin, to_light);
-                    let vis = self.transmittance(&shadow, f64::INFINITY, scratch);
+                    let from = Departure::from_hit(hit, to_light);
+                    let vis = self.transmittance(&shadow, from, f64::INFINITY, scratch);
                     if vis > 0.0 {
                         sum += colour * (cos * vis);
                     }
@@ -390,7 +417,8 @@ impl Scene {
         }
         let origin = offset_ray_origin(hit.point, hit.normal, to_light);
         let shadow = Ray::new(origin, position - origin);
-        let vis = self.transmittance(&shadow, 1.0, scratch);
+        let from = Departure::from_hit(hit, shadow.dir);
+        let vis = self.transmittance(&shadow, from, 1.0, scratch);
         if vis > 0.0 { cos / dist2 * vis } else { 0.0 }
     }
 
@@ -398,11 +426,21 @@ impl Scene {
     /// unblocked, by the scene's [`ShadowRule`]: 0 or 1 for the opaque rule (an any-hit
     /// query); for the transparent rule, the product of the transparencies of every
     /// surface crossed, found hit by hit along the same ray (each query starts at the
-    /// last hit's `t`, so it always moves on and ends).
-    pub fn transmittance(&self, shadow: &Ray, t_max: f64, scratch: &mut Vec<Hit>) -> f64 {
+    /// last hit's `t`, so it always moves on and ends). `from` is where the shadow ray
+    /// starts ([`Departure::ANYWHERE`] if not on a surface).
+    pub fn transmittance(
+        &self,
+        shadow: &Ray,
+        from: Departure,
+        t_max: f64,
+        scratch: &mut Vec<Hit>,
+    ) -> f64 {
         match self.options.shadows {
             ShadowRule::Opaque => {
-                if self.geometry.any_hit(shadow, 0.0, t_max, scratch) {
+                if self
+                    .geometry
+                    .any_hit_from(shadow, from, 0.0, t_max, scratch)
+                {
                     0.0
                 } else {
                     1.0
@@ -411,12 +449,19 @@ impl Scene {
             ShadowRule::Transparent => {
                 let mut factor = 1.0;
                 let mut t_min = 0.0;
-                while let Some(hit) = self.geometry.closest_hit(shadow, t_min, t_max, scratch) {
+                let mut from = from;
+                while let Some(hit) = self
+                    .geometry
+                    .closest_hit_from(shadow, from, t_min, t_max, scratch)
+                {
                     factor *= self.material(&hit).transparency().max(0.0);
                     if !(factor > 0.0) {
                         return 0.0;
                     }
                     t_min = hit.t;
+                    // Later queries start at `t_min` on the hit's surface, not stepped
+                    // off it: test every solid again.
+                    from = Departure::ANYWHERE;
                 }
                 factor
             }

@@ -71,6 +71,7 @@ fn surface(point: DVec3, normal: DVec3) -> Hit {
         normal,
         entering: true,
         tag: 0,
+        solid: rt_geom::NO_SOLID,
         local: point,
         local_normal: normal,
     }

@@ -300,6 +300,7 @@ impl Mesh {
             normal,
             entering: hit.entering,
             tag: self.triangle_tag(hit.triangle),
+            solid: crate::hit::NO_SOLID,
             local: point,
             local_normal: normal,
         }

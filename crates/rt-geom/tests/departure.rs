@@ -1,0 +1,196 @@
+//! Rays spawned on a surface skip the solid they leave when it can never meet them
+//! again (`Solid::escape`, `Departure`), and that changes no answer: for rays leaving
+//! every hit of random rays on a scene of every kind of solid, in the mirror direction,
+//! straight on, and in random directions to either side, the closest hit (the same `t`
+//! to the bit, the same solid) and the any-hit answer are those of a query that tests
+//! every solid.
+
+use rt_geom::csg::SetOp;
+use rt_geom::mesh::polyhedra;
+use rt_geom::{
+    Aggregate, Cone, Cuboid, Cylinder, Departure, Escape, Hit, Plane, Ring, Shape, Solid, Sphere,
+    Spheroid, Torus, Transform, offset_ray_origin,
+};
+use rt_math::{DVec3, Ray};
+use std::sync::Arc;
+
+/// A small deterministic generator (SplitMix64, Steele, Lea, Flood, OOPSLA 2014).
+struct Rng(u64);
+
+impl Rng {
+    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
+        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        lo + (hi - lo) * ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    fn unit_vector(&mut self) -> DVec3 {
+        loop {
+            let v = DVec3::new(
+                self.uniform(-1.0, 1.0),
+                self.uniform(-1.0, 1.0),
+                self.uniform(-1.0, 1.0),
+            );
+            let l = v.length_squared();
+            if l > 1e-6 && l <= 1.0 {
+                return v / l.sqrt();
+            }
+        }
+    }
+}
+
+fn leaf(shape: Shape) -> Solid {
+    Solid::leaf(shape, 0)
+}
+
+/// Every kind of solid, with its expected escape, each turned and moved to its own
+/// place on a circle (so rays leaving one meet others).
+fn solids() -> Vec<(Solid, Escape)> {
+    let ball = |x: f64, r: f64| leaf(Shape::Sphere(Sphere::new(DVec3::new(x, 0.0, 0.0), r)));
+    let ico = polyhedra::icosahedron(DVec3::ZERO, 0.6)
+        .unwrap()
+        .build()
+        .unwrap();
+    let open = {
+        let mut b = rt_geom::MeshBuilder::new();
+        for (i, p) in [DVec3::ZERO, DVec3::X, DVec3::Y].into_iter().enumerate() {
+            b.add_point(i, p).unwrap();
+        }
+        b.add_triangle([0, 1, 2]).unwrap();
+        b.build().unwrap()
+    };
+    let kinds = vec![
+        (ball(0.0, 1.0), Escape::Outward),
+        (
+            leaf(Shape::Spheroid(Spheroid::new(1.2, 0.7, 0.5))),
+            Escape::Outward,
+        ),
+        (
+            leaf(Shape::Cuboid(Cuboid::from_half_sizes(0.8, 0.5, 0.3))),
+            Escape::Outward,
+        ),
+        (
+            leaf(Shape::Cylinder(Cylinder::new(0.6, 1.5))),
+            Escape::Outward,
+        ),
+        (leaf(Shape::Cone(Cone::new(0.8, 0.2, 1.2))), Escape::Outward),
+        (Solid::Mesh(Arc::new(ico)), Escape::Outward),
+        (
+            Solid::csg(SetOp::Intersection, ball(-0.4, 1.0), ball(0.4, 1.0)),
+            Escape::Outward,
+        ),
+        (leaf(Shape::Ring(Ring::new(0.5, 1.0))), Escape::Either),
+        (leaf(Shape::Torus(Torus::new(0.8, 0.3))), Escape::Unknown),
+        (
+            Solid::csg(SetOp::Difference, ball(0.0, 1.0), ball(0.8, 0.5)),
+            Escape::Unknown,
+        ),
+        (Solid::Mesh(Arc::new(open)), Escape::Unknown),
+    ];
+    let n = kinds.len() as f64;
+    kinds
+        .into_iter()
+        .enumerate()
+        .map(|(i, (solid, escape))| {
+            let angle = i as f64 / n * std::f64::consts::TAU;
+            let turn =
+                Transform::rotate_about(DVec3::ZERO, DVec3::new(0.3, 1.0, 0.5), 40.0 * i as f64)
+                    .unwrap();
+            let at = Transform::translate(DVec3::new(
+                3.0 * angle.cos(),
+                3.0 * angle.sin(),
+                0.2 * i as f64,
+            ));
+            (solid.transformed(turn).transformed(at), escape)
+        })
+        .collect()
+}
+
+#[test]
+fn solids_know_which_rays_escape_them() {
+    for (solid, escape) in solids() {
+        assert_eq!(solid.escape(), escape, "{solid:?}");
+    }
+    let floor = leaf(Shape::Plane(Plane::new(DVec3::Z, -2.0)));
+    assert_eq!(floor.escape(), Escape::Either);
+    assert_eq!(floor.clone().complement().escape(), Escape::Either);
+    let ball = leaf(Shape::Sphere(Sphere::new(DVec3::ZERO, 1.0)));
+    assert_eq!(ball.complement().escape(), Escape::Unknown);
+}
+
+/// The rays leaving `hit` (found along `ray`): mirror, straight on, and random ones
+/// to either side, each from the hit point stepped to its side.
+fn spawned(ray: &Ray, hit: &Hit, rng: &mut Rng) -> Vec<Ray> {
+    let d = ray.dir.normalize();
+    let n = hit.normal;
+    let mut dirs = vec![d - 2.0 * d.dot(n) * n, d];
+    for _ in 0..4 {
+        dirs.push(rng.unit_vector());
+    }
+    dirs.into_iter()
+        .map(|dir| Ray::new(offset_ray_origin(hit.point, n, dir), dir))
+        .collect()
+}
+
+#[test]
+fn skipping_the_solid_left_changes_no_answer() {
+    let (solids, _): (Vec<Solid>, Vec<Escape>) = solids().into_iter().unzip();
+    // With a floor beside them (unbounded), and with a tree and without: copies of
+    // the set, far apart, push the count past the tree's threshold.
+    let floor = leaf(Shape::Plane(Plane::new(DVec3::Z, -2.0)));
+    let small = Aggregate::new(solids.iter().cloned().chain([floor.clone()]).collect());
+    let mut many = solids.clone();
+    for k in 1..3 {
+        let far = Transform::translate(DVec3::new(0.0, 0.0, 8.0 * f64::from(k)));
+        many.extend(solids.iter().map(|s| s.clone().transformed(far)));
+    }
+    many.push(floor);
+    let large = Aggregate::new(many);
+    let mut rng = Rng(0xde9a);
+    let mut scratch = Vec::new();
+    for (name, scene) in [("small", &small), ("large", &large)] {
+        let (mut spawned_rays, mut skipped) = (0, 0);
+        for _ in 0..20_000 {
+            let origin = 12.0 * rng.unit_vector();
+            let aim = DVec3::new(
+                rng.uniform(-4.0, 4.0),
+                rng.uniform(-4.0, 4.0),
+                rng.uniform(-1.0, 8.0),
+            );
+            let ray = Ray::new(origin, aim - origin);
+            let Some(hit) = scene.closest_hit(&ray, 0.0, f64::INFINITY, &mut scratch) else {
+                continue;
+            };
+            assert_ne!(hit.solid, rt_geom::NO_SOLID);
+            let escape = scene.solids().nth(hit.solid as usize).unwrap().escape();
+            for next in spawned(&ray, &hit, &mut rng) {
+                let from = Departure::from_hit(&hit, next.dir);
+                spawned_rays += 1;
+                let leaves = next.dir.dot(hit.normal) > 0.0;
+                if escape == Escape::Either || (escape == Escape::Outward && leaves) {
+                    skipped += 1;
+                }
+                let all = scene.closest_hit(&next, 0.0, f64::INFINITY, &mut scratch);
+                let some = scene.closest_hit_from(&next, from, 0.0, f64::INFINITY, &mut scratch);
+                assert_eq!(
+                    all.map(|h| (h.t.to_bits(), h.solid)),
+                    some.map(|h| (h.t.to_bits(), h.solid)),
+                    "{name}: {next:?} leaving {hit:?}"
+                );
+                let t_max = rng.uniform(0.0, 3.0);
+                assert_eq!(
+                    scene.any_hit(&next, 0.0, t_max, &mut scratch),
+                    scene.any_hit_from(&next, from, 0.0, t_max, &mut scratch),
+                    "{name}: {next:?} leaving {hit:?}"
+                );
+            }
+        }
+        // The check is not empty: most spawned rays skipped a solid.
+        assert!(
+            skipped * 3 > spawned_rays,
+            "{name}: {skipped} of {spawned_rays}"
+        );
+    }
+}
