@@ -54,7 +54,24 @@ pub struct Aggregate {
     bounds: Aabb,
     /// [`Solid::escape`] of each solid, bounded ones first.
     escape: Vec<Escape>,
+    /// Per solid: true if it is convex and no other solid's surface comes near it
+    /// (see [`Aggregate::new`]).
+    isolated: Vec<bool>,
 }
+
+/// Which solids a query from a [`Departure`] tests.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Route {
+    /// Every solid.
+    All,
+    /// All but this one, which the ray leaves for good.
+    Skip(usize),
+    /// Only this one: the ray enters it, and it holds no other surface.
+    Only(usize),
+}
+
+/// Above this many solids, isolation is not worked out (it compares every pair).
+const MAX_SOLIDS_FOR_ISOLATION: usize = 1024;
 
 impl Default for Aggregate {
     fn default() -> Self {
@@ -85,10 +102,24 @@ impl Aggregate {
                 .collect();
             bvh = Some(tree);
         }
-        let escape = bounded
+        let escape: Vec<Escape> = bounded
             .iter()
             .chain(&unbounded)
             .map(Solid::escape)
+            .collect();
+        let all: Vec<&Solid> = bounded.iter().chain(&unbounded).collect();
+        let isolated = (0..all.len())
+            .map(|i| {
+                if escape[i] != Escape::Outward || all.len() > MAX_SOLIDS_FOR_ISOLATION {
+                    return false;
+                }
+                let Some((centre, radius)) = all[i].bounding_ball() else {
+                    return false;
+                };
+                all.iter()
+                    .enumerate()
+                    .all(|(j, other)| j == i || !other.surface_may_meet_ball(centre, radius))
+            })
             .collect();
         Self {
             bounded,
@@ -96,6 +127,7 @@ impl Aggregate {
             bvh,
             bounds,
             escape,
+            isolated,
         }
     }
 
@@ -137,7 +169,15 @@ impl Aggregate {
         t_max: f64,
         scratch: &mut Vec<Hit>,
     ) -> Option<Hit> {
-        let skip = self.skipped(from);
+        let skip = match self.route(from) {
+            Route::All => usize::MAX,
+            Route::Skip(i) => i,
+            Route::Only(i) => {
+                let mut hit = self.solid(i).closest_hit(ray, t_min, t_max, scratch)?;
+                hit.solid = i as u32;
+                return Some(hit);
+            }
+        };
         let mut best: Option<Hit> = None;
         let mut t_far = t_max;
         let mut consider = |i: usize, solid: &Solid, t_limit: f64| {
@@ -181,7 +221,13 @@ impl Aggregate {
         t_max: f64,
         scratch: &mut Vec<Hit>,
     ) -> bool {
-        let skip = self.skipped(from);
+        let skip = match self.route(from) {
+            Route::All => usize::MAX,
+            Route::Skip(i) => i,
+            // The ray leaves the solid before it meets anything else, so it crosses
+            // its surface within any `t_max` that reaches anything else.
+            Route::Only(i) => return self.solid(i).any_hit(ray, t_min, t_max, scratch),
+        };
         let mut crosses =
             |i: usize, solid: &Solid| i != skip && solid.any_hit(ray, t_min, t_max, scratch);
         let bounded = match &self.bvh {
@@ -197,15 +243,36 @@ impl Aggregate {
                 .any(|(i, s)| crosses(offset + i, s))
     }
 
-    /// The number of the solid a ray from `from` need not test, or `usize::MAX`.
+    /// Which solids a ray from `from` tests.
+    ///
+    /// A ray that leaves a convex or flat solid for good skips it. A ray that enters
+    /// an isolated convex solid tests only that one: it travels inside until it leaves
+    /// through the solid's own surface, and no other surface lies in between.
     #[inline]
-    fn skipped(&self, from: Departure) -> usize {
+    fn route(&self, from: Departure) -> Route {
         let i = from.solid as usize;
         match self.escape.get(i) {
-            Some(Escape::Either) => i,
-            Some(Escape::Outward) if from.outward => i,
-            _ => usize::MAX,
+            Some(Escape::Either) => Route::Skip(i),
+            Some(Escape::Outward) if from.outward => Route::Skip(i),
+            Some(Escape::Outward) if self.isolated[i] => Route::Only(i),
+            _ => Route::All,
         }
+    }
+
+    /// Solid number `i` in the aggregate's order.
+    #[inline]
+    fn solid(&self, i: usize) -> &Solid {
+        match self.bounded.get(i) {
+            Some(solid) => solid,
+            None => &self.unbounded[i - self.bounded.len()],
+        }
+    }
+
+    /// True if solid number `i` (in [`Aggregate::solids`] order) is convex and no
+    /// other solid's surface comes within its bounding ball, so that a ray entering
+    /// it meets its surface first (worked out for aggregates of up to 1024 solids).
+    pub fn is_isolated(&self, i: usize) -> bool {
+        self.isolated.get(i).copied().unwrap_or(false)
     }
 
     /// True if some solid contains `point`.

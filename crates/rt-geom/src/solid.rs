@@ -288,6 +288,57 @@ impl Solid {
         }
     }
 
+    /// A ball holding the solid, as centre and radius; `None` if it is unbounded.
+    /// Exact for spheres (also moved, turned or uniformly scaled), otherwise the ball
+    /// around the bounding box.
+    pub fn bounding_ball(&self) -> Option<(DVec3, f64)> {
+        match self {
+            Solid::Leaf {
+                shape: Shape::Sphere(s),
+                ..
+            } => Some((s.center, s.radius)),
+            Solid::Transformed(boxed) => {
+                let (transform, inner) = &**boxed;
+                let (centre, radius) = inner.bounding_ball()?;
+                let moved = (
+                    transform.point_to_world(centre),
+                    radius * transform.stretch_to_world(),
+                );
+                // The ball around the world box is smaller for a box turned little.
+                let boxed = box_ball(self.bounds())?;
+                Some(if moved.1 <= boxed.1 { moved } else { boxed })
+            }
+            _ => box_ball(self.bounds()),
+        }
+    }
+
+    /// False only if no point of the solid's surface lies in the closed ball of
+    /// `radius` around `centre` (a conservative test: true when unsure). A ray that
+    /// stays in such a ball meets none of the solid's surface.
+    pub fn surface_may_meet_ball(&self, centre: DVec3, radius: f64) -> bool {
+        // Padding for the rounding of the distances below.
+        let radius = radius * (1.0 + 1e-9) + 1e-300;
+        match self {
+            Solid::Leaf { shape, .. } => match shape {
+                Shape::Sphere(s) => {
+                    let d = (centre - s.center).length();
+                    !(d > s.radius + radius || d < s.radius - radius)
+                }
+                Shape::Plane(p) => !((p.normal.dot(centre) - p.offset).abs() > radius),
+                _ => box_meets_ball(shape.bounds(), centre, radius),
+            },
+            Solid::Transformed(boxed) => {
+                let (transform, inner) = &**boxed;
+                inner.surface_may_meet_ball(
+                    transform.point_to_object(centre),
+                    radius * transform.stretch_to_object(),
+                )
+            }
+            Solid::Complement(inner) => inner.surface_may_meet_ball(centre, radius),
+            _ => box_meets_ball(self.bounds(), centre, radius),
+        }
+    }
+
     /// True if the solid encloses a volume whose boundary its crossings describe, so
     /// that set operators can use it: false for zero-thickness shapes (rings, discs)
     /// and for groups, whose members' crossings need not pair up.
@@ -313,6 +364,22 @@ impl Solid {
             Solid::Group(members) => members.iter().fold(Aabb::EMPTY, |b, m| b.union(m.bounds())),
         }
     }
+}
+
+/// The ball around a finite, non-empty box.
+fn box_ball(b: Aabb) -> Option<(DVec3, f64)> {
+    (b.is_finite() && !b.is_empty()).then(|| (b.center(), 0.5 * (b.max - b.min).length()))
+}
+
+/// True if the closed box and the closed ball share a point (always for an infinite
+/// box, never for an empty one).
+fn box_meets_ball(b: Aabb, centre: DVec3, radius: f64) -> bool {
+    if b.is_empty() {
+        return false;
+    }
+    let nearest = centre.clamp(b.min, b.max);
+    let d = nearest - centre;
+    !(d.length_squared() > radius * radius)
 }
 
 #[cfg(test)]

@@ -17,6 +17,17 @@ pub struct Transform {
     normal_to_world: DMat3,
 }
 
+/// See [`Transform::stretch_to_world`]; padded for the rounding of the products.
+fn stretch(m: &DMat3) -> f64 {
+    let g = m.transpose() * *m;
+    let rows = [g.row(0), g.row(1), g.row(2)];
+    let bound = rows
+        .iter()
+        .map(|r| r.abs().element_sum())
+        .fold(0.0, f64::max);
+    bound.sqrt() * (1.0 + 1e-12)
+}
+
 impl Transform {
     /// The identity.
     pub const IDENTITY: Transform = Transform {
@@ -104,6 +115,19 @@ impl Transform {
             self.to_object.transform_point3(ray.origin),
             self.to_object.transform_vector3(ray.dir),
         )
+    }
+
+    /// An upper bound on how much the map to world space stretches a length: a ball
+    /// of radius `r` in object space fits in one of radius `r * stretch_to_world()`.
+    /// The Gershgorin bound on the largest eigenvalue of `MᵀM`, square-rooted: 1 (to
+    /// rounding) for rotations, exact for uniform scales.
+    pub fn stretch_to_world(&self) -> f64 {
+        stretch(&self.to_world.matrix3)
+    }
+
+    /// [`Transform::stretch_to_world`] for the map to object space.
+    pub fn stretch_to_object(&self) -> f64 {
+        stretch(&self.to_object.matrix3)
     }
 
     /// An object-space unit normal in world space, unit length.

@@ -99,8 +99,8 @@ fn solids() -> Vec<(Solid, Escape)> {
                 Transform::rotate_about(DVec3::ZERO, DVec3::new(0.3, 1.0, 0.5), 40.0 * i as f64)
                     .unwrap();
             let at = Transform::translate(DVec3::new(
-                3.0 * angle.cos(),
-                3.0 * angle.sin(),
+                6.0 * angle.cos(),
+                6.0 * angle.sin(),
                 0.2 * i as f64,
             ));
             (solid.transformed(turn).transformed(at), escape)
@@ -151,12 +151,12 @@ fn skipping_the_solid_left_changes_no_answer() {
     let mut rng = Rng(0xde9a);
     let mut scratch = Vec::new();
     for (name, scene) in [("small", &small), ("large", &large)] {
-        let (mut spawned_rays, mut skipped) = (0, 0);
+        let (mut spawned_rays, mut skipped, mut only) = (0, 0, 0);
         for _ in 0..20_000 {
-            let origin = 12.0 * rng.unit_vector();
+            let origin = 16.0 * rng.unit_vector();
             let aim = DVec3::new(
-                rng.uniform(-4.0, 4.0),
-                rng.uniform(-4.0, 4.0),
+                rng.uniform(-7.0, 7.0),
+                rng.uniform(-7.0, 7.0),
                 rng.uniform(-1.0, 8.0),
             );
             let ray = Ray::new(origin, aim - origin);
@@ -171,6 +171,8 @@ fn skipping_the_solid_left_changes_no_answer() {
                 let leaves = next.dir.dot(hit.normal) > 0.0;
                 if escape == Escape::Either || (escape == Escape::Outward && leaves) {
                     skipped += 1;
+                } else if escape == Escape::Outward && scene.is_isolated(hit.solid as usize) {
+                    only += 1;
                 }
                 let all = scene.closest_hit(&next, 0.0, f64::INFINITY, &mut scratch);
                 let some = scene.closest_hit_from(&next, from, 0.0, f64::INFINITY, &mut scratch);
@@ -187,10 +189,58 @@ fn skipping_the_solid_left_changes_no_answer() {
                 );
             }
         }
-        // The check is not empty: most spawned rays skipped a solid.
+        // The check is not empty: many spawned rays skipped a solid, and thousands
+        // tested only the one they entered (most hits are on the floor).
         assert!(
             skipped * 3 > spawned_rays,
             "{name}: {skipped} of {spawned_rays}"
         );
+        assert!(only > 1000, "{name}: {only} of {spawned_rays}");
     }
+}
+
+/// A convex solid is isolated when no other surface comes within its bounding ball:
+/// a ball inside a larger hollow one is, the larger one is not, nor are two touching
+/// boxes, nor a ball cut by a floor; a ball above the floor is.
+#[test]
+fn isolation_is_decided_by_the_surfaces_nearby() {
+    let ball = |x: f64, z: f64, r: f64| leaf(Shape::Sphere(Sphere::new(DVec3::new(x, 0.0, z), r)));
+    let block = |x: f64| {
+        leaf(Shape::Cuboid(Cuboid::from_half_sizes(0.5, 0.5, 0.5)))
+            .transformed(Transform::rotate_about(DVec3::ZERO, DVec3::Z, 30.0).unwrap())
+            .transformed(Transform::translate(DVec3::new(x, 5.0, 0.0)))
+    };
+    let floor = leaf(Shape::Plane(Plane::new(DVec3::Z, -5.0)));
+    let scene = Aggregate::new(vec![
+        ball(0.0, 0.0, 3.0),
+        ball(0.5, 0.0, 1.0),
+        block(10.0),
+        block(11.0),
+        ball(20.0, -5.0, 0.5),
+        ball(30.0, 2.0, 0.5),
+        floor,
+    ]);
+    let isolated: Vec<(String, bool)> = scene
+        .solids()
+        .enumerate()
+        .map(|(i, s)| (format!("{:?}", s.bounds().center()), scene.is_isolated(i)))
+        .collect();
+    let want = |centre: DVec3| {
+        isolated
+            .iter()
+            .find(|(c, _)| *c == format!("{centre:?}"))
+            .unwrap()
+            .1
+    };
+    assert!(!want(DVec3::ZERO), "the large ball holds the small one");
+    assert!(want(DVec3::new(0.5, 0.0, 0.0)), "the small ball");
+    assert!(
+        !want(DVec3::new(10.0, 5.0, 0.0)) && !want(DVec3::new(11.0, 5.0, 0.0)),
+        "touching blocks"
+    );
+    assert!(
+        !want(DVec3::new(20.0, 0.0, -5.0)),
+        "the ball the floor cuts"
+    );
+    assert!(want(DVec3::new(30.0, 0.0, 2.0)), "the ball above the floor");
 }
