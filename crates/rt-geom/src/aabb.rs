@@ -79,23 +79,25 @@ impl Aabb {
     /// direction component giving infinite slab bounds so it never produces NaN.
     #[inline]
     pub fn hit_by(&self, ray: &rt_math::Ray, t_min: f64, t_max: f64) -> bool {
+        self.hit_by_inverse(ray.origin, ray.dir.recip(), t_min, t_max)
+    }
+
+    /// [`Aabb::hit_by`] for a ray given by its origin and the reciprocal of its
+    /// direction (computed once for several boxes).
+    #[inline]
+    pub fn hit_by_inverse(&self, origin: DVec3, inv_dir: DVec3, t_min: f64, t_max: f64) -> bool {
         if self.is_empty() {
             return false;
         }
-        let inv = ray.dir.recip();
-        let t0 = (self.min - ray.origin) * inv;
-        let t1 = (self.max - ray.origin) * inv;
+        let t0 = (self.min - origin) * inv_dir;
+        let t1 = (self.max - origin) * inv_dir;
         // NaN (0 * inf, a ray in a slab plane) must not cull: treat it as "no bound".
+        // `f64::max` and `f64::min` return the other operand for a NaN, and `t_min`
+        // and `t_max` are not NaN.
         let near = t0.min(t1);
         let far = t0.max(t1);
-        let lo = [near.x, near.y, near.z, t_min]
-            .into_iter()
-            .filter(|v| !v.is_nan())
-            .fold(f64::NEG_INFINITY, f64::max);
-        let hi = [far.x, far.y, far.z, t_max]
-            .into_iter()
-            .filter(|v| !v.is_nan())
-            .fold(f64::INFINITY, f64::min);
+        let lo = t_min.max(near.x).max(near.y).max(near.z);
+        let hi = t_max.min(far.x).min(far.y).min(far.z);
         lo <= hi
     }
 

@@ -54,6 +54,25 @@ pub struct Csg {
     a: Solid,
     b: Solid,
     bounds: Aabb,
+    /// The operands' boxes, padded so that the reciprocal slab test of
+    /// [`Aabb::hit_by`] never misses a crossing the operand's own test finds.
+    a_box: Aabb,
+    b_box: Aabb,
+}
+
+/// The relative padding of the operand boxes.
+const BOX_PAD: f64 = 1e-9;
+
+/// `b` grown by [`BOX_PAD`] of its size and position.
+fn padded(b: Aabb) -> Aabb {
+    if b.is_empty() || !b.is_finite() {
+        return b;
+    }
+    let pad = BOX_PAD
+        * (b.max - b.min)
+            .max(b.min.abs().max(b.max.abs()))
+            .max_element();
+    Aabb::from_corners(b.min - pad, b.max + pad)
 }
 
 /// Crossings closer than this (relative to `max(1, |t|)`) count as simultaneous.
@@ -67,7 +86,15 @@ impl Csg {
             SetOp::Intersection => a.bounds().intersection(b.bounds()),
             SetOp::Difference => a.bounds(),
         };
-        Self { op, a, b, bounds }
+        let (a_box, b_box) = (padded(a.bounds()), padded(b.bounds()));
+        Self {
+            op,
+            a,
+            b,
+            bounds,
+            a_box,
+            b_box,
+        }
     }
 
     /// The operator.
@@ -94,19 +121,60 @@ impl Csg {
     /// Appends the result's crossings with `t_min < t < t_max`, nearest first. Uses
     /// the tail of `out` as scratch and leaves only the result behind.
     pub fn append_hits(&self, ray: &Ray, t_min: f64, t_max: f64, out: &mut Vec<Hit>) {
+        self.walk(ray, t_min, t_max, out, false);
+    }
+
+    /// The result's nearest crossing with `t_min < t < t_max`: the walk of
+    /// [`Csg::append_hits`], stopped at its first crossing. `scratch` is working
+    /// space; its contents are kept.
+    pub fn first_hit(
+        &self,
+        ray: &Ray,
+        t_min: f64,
+        t_max: f64,
+        scratch: &mut Vec<Hit>,
+    ) -> Option<Hit> {
+        let start = scratch.len();
+        self.walk(ray, t_min, t_max, scratch, true);
+        let first = scratch.get(start).copied();
+        scratch.truncate(start);
+        first
+    }
+
+    /// Appends the result's crossings (only the first if `first_only`).
+    ///
+    /// An operand whose (padded) box the ray misses within the range has no
+    /// crossings there and holds no point of the ray there, so it is not asked:
+    /// the walk below gives the same crossings without it.
+    fn walk(&self, ray: &Ray, t_min: f64, t_max: f64, out: &mut Vec<Hit>, first_only: bool) {
         // Unbounded results (a complement in a union) have an infinite box, which every
         // ray passes.
-        if !self.bounds.hit_by(ray, t_min, t_max) {
+        let inv = ray.dir.recip();
+        if !self.bounds.hit_by_inverse(ray.origin, inv, t_min, t_max) {
+            return;
+        }
+        let near_a = self.a_box.hit_by_inverse(ray.origin, inv, t_min, t_max);
+        let near_b = self.b_box.hit_by_inverse(ray.origin, inv, t_min, t_max);
+        let empty = match self.op {
+            SetOp::Union => !near_a && !near_b,
+            SetOp::Intersection => !near_a || !near_b,
+            SetOp::Difference => !near_a,
+        };
+        if empty {
             return;
         }
         let start = out.len();
-        self.a.append_hits(ray, t_min, t_max, out);
+        if near_a {
+            self.a.append_hits(ray, t_min, t_max, out);
+        }
         let mid = out.len();
-        self.b.append_hits(ray, t_min, t_max, out);
+        if near_b {
+            self.b.append_hits(ray, t_min, t_max, out);
+        }
         let end = out.len();
 
-        let mut in_a = inside_at_start(&self.a, &out[start..mid], ray, t_min, t_max);
-        let mut in_b = inside_at_start(&self.b, &out[mid..end], ray, t_min, t_max);
+        let mut in_a = near_a && inside_at_start(&self.a, &out[start..mid], ray, t_min, t_max);
+        let mut in_b = near_b && inside_at_start(&self.b, &out[mid..end], ray, t_min, t_max);
         let mut inside = self.op.apply(in_a, in_b);
         let (mut i, mut j) = (start, mid);
         while i < mid || j < end {
@@ -151,6 +219,9 @@ impl Csg {
             }
             hit.entering = now;
             out.push(hit);
+            if first_only {
+                break;
+            }
         }
         out.copy_within(end.., start);
         out.truncate(start + (out.len() - end));

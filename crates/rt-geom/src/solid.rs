@@ -106,13 +106,7 @@ impl Solid {
                 })
             }
             Solid::Mesh(mesh) => mesh.closest_hit(ray, t_min, t_max),
-            Solid::Csg(csg) => {
-                let start = scratch.len();
-                csg.append_hits(ray, t_min, t_max, scratch);
-                let first = scratch.get(start).copied();
-                scratch.truncate(start);
-                first
-            }
+            Solid::Csg(csg) => csg.first_hit(ray, t_min, t_max, scratch),
             Solid::Complement(inner) => inner
                 .closest_hit(ray, t_min, t_max, scratch)
                 .map(Hit::flipped),

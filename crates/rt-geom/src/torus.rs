@@ -100,7 +100,8 @@ impl Torus {
     ///
     /// 1. The direction is normalised and the origin moved to the line's closest
     ///    approach to the centre, `o' = o + s_c d`, `s_c = -o . d`. A line further
-    ///    than `R + S` misses (the bounding sphere). Otherwise the quartic in `s`
+    ///    than `R + S` misses (the bounding sphere), as does one that crosses the
+    ///    sphere outside the slab `|z| <= S`. Otherwise the quartic in `s`
     ///    (`p = o' + s d`) has coefficients of the torus's size and roots in
     ///    `[-(R + S), R + S]`, whatever the distance of the ray's origin, and
     ///    `t = (s_c + s) / |dir|`.
@@ -134,9 +135,22 @@ impl Torus {
         let o2 = o.length_squared();
         // The bounding sphere, and the caller's range against the sphere's chord.
         let half_chord = (bound * bound - o2).sqrt();
+        // Within the sphere, the torus lies in the slab |z| <= S (padded for rounding):
+        // a line that crosses the sphere but not the slab there (most that pass near
+        // a torus seen edge-on or obliquely) misses too.
+        let slab = self.minor * (1.0 + 1e-9);
+        let (mut lo, mut hi) = (-half_chord, half_chord);
+        if d.z != 0.0 {
+            let (a, b) = ((-slab - o.z) / d.z, (slab - o.z) / d.z);
+            lo = lo.max(a.min(b));
+            hi = hi.min(a.max(b));
+        } else if !(o.z.abs() <= slab) {
+            return out;
+        }
         if !(half_chord >= 0.0)
-            || (s_c + half_chord) / len <= t_min
-            || (s_c - half_chord) / len >= t_max
+            || !(lo <= hi)
+            || (s_c + hi) / len <= t_min
+            || (s_c + lo) / len >= t_max
         {
             return out;
         }
