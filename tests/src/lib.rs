@@ -22,7 +22,7 @@ pub fn load_scene(name: &str) -> LoadedScene {
 /// Renders a loaded scene at `width` x `height` with `aa` x `aa` samples a pixel,
 /// on the calling thread.
 pub fn render(loaded: &LoadedScene, width: u32, height: u32, aa: u32) -> Film {
-    Renderer::new(&loaded.scene, ImageSettings { width, height, aa }).render()
+    Renderer::new(&loaded.scene, ImageSettings::new(width, height, aa)).render()
 }
 
 /// The 64-bit FNV-1a hash of some bytes: a stable fingerprint for snapshots.

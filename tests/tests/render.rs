@@ -182,6 +182,7 @@ fn tiles_do_not_change_pixels() {
         width: 70,
         height: 45,
         aa: 2,
+        adaptive: None,
     };
     let renderer = rt_optics::Renderer::new(&loaded.scene, image);
     let whole = renderer.render();

@@ -51,6 +51,14 @@ pub struct RenderArgs {
     /// Supersampling: N x N samples a pixel (default: the scene's).
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=32))]
     pub aa: Option<u32>,
+    /// Adaptive supersampling: a pixel gets all N x N samples only where the centre
+    /// samples around it differ by more than contrast C (0 to 1; e.g. 0.05), else
+    /// its centre sample (default: the scene's, else off).
+    #[arg(long, value_name = "C", value_parser = parse_contrast, conflicts_with = "no_adaptive")]
+    pub adaptive: Option<f64>,
+    /// Every pixel gets all N x N samples, whatever the scene file says.
+    #[arg(long)]
+    pub no_adaptive: bool,
     /// Worker threads (default: all available cores). The image is the same for any.
     #[arg(long)]
     pub threads: Option<NonZero<usize>>,
@@ -156,4 +164,14 @@ pub enum ToneMapArg {
     Normalize,
     /// Exposure, then the sRGB transfer curve.
     Srgb,
+}
+
+/// A contrast for `--adaptive`: a number from 0 to 1.
+fn parse_contrast(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(c) if (0.0..=1.0).contains(&c) => Ok(c),
+        _ => Err(format!(
+            "expected a contrast from 0 to 1, e.g. 0.05, not `{text}`"
+        )),
+    }
 }

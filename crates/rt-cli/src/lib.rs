@@ -113,7 +113,7 @@ fn render_frame(
     let show_progress = !args.quiet && std::io::stderr().is_terminal();
 
     let start = Instant::now();
-    let film = render_parallel(&renderer, threads, show_progress).map_err(|err| {
+    let (film, samples) = render_parallel(&renderer, threads, show_progress).map_err(|err| {
         eprintln!("error: {err}");
         ExitCode::from(EXIT_IO)
     })?;
@@ -123,7 +123,10 @@ fn render_frame(
         ExitCode::from(EXIT_IO)
     })?;
     if !args.quiet {
-        eprintln!("{}", stats::summary(path, &renderer, threads, elapsed));
+        eprintln!(
+            "{}",
+            stats::summary(path, &renderer, samples, threads, elapsed)
+        );
     }
     Ok(())
 }
@@ -160,10 +163,16 @@ impl FramePattern {
 
 /// The scene's image settings with the command line's overrides.
 fn settings(loaded: &LoadedScene, args: &RenderArgs) -> (ImageSettings, ToneMap) {
+    let adaptive = if args.no_adaptive {
+        None
+    } else {
+        args.adaptive.or(loaded.image.adaptive)
+    };
     let image = ImageSettings {
         width: args.width.unwrap_or(loaded.image.width),
         height: args.height.unwrap_or(loaded.image.height),
         aa: args.aa.unwrap_or(loaded.image.aa),
+        adaptive,
     };
     let exposure = args.exposure.unwrap_or(match loaded.tonemap {
         ToneMap::Srgb { exposure } => exposure,

@@ -9,28 +9,42 @@ use rt_optics::{Film, Renderer};
 /// cores, few enough that scheduling costs nothing.
 pub(crate) const BAND_ROWS: u32 = 4;
 
+/// Rows per band with adaptive supersampling, where each band also traces the probes
+/// of the rows above and below it: 16 rows cost 18 rows of probes.
+pub(crate) const ADAPTIVE_BAND_ROWS: u32 = 16;
+
 /// Renders the whole film with `threads` workers. A progress bar with ETA is drawn on
 /// stderr when `progress` is set. The result does not depend on `threads`: each pixel
-/// depends on its coordinates alone, and each band is written in place.
+/// depends on its coordinates alone, and each band is written in place. Also returns
+/// the number of camera samples traced.
 pub fn render_parallel(
     renderer: &Renderer<'_>,
     threads: usize,
     progress: bool,
-) -> Result<Film, rayon::ThreadPoolBuildError> {
+) -> Result<(Film, u64), rayon::ThreadPoolBuildError> {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()?;
     let mut film = renderer.film();
     let bar = progress_bar(u64::from(film.height()), progress);
-    let bands: Vec<_> = film.bands_mut(BAND_ROWS).collect();
-    pool.install(|| {
-        bands.into_par_iter().for_each(|(tile, pixels)| {
-            renderer.render_tile(tile, pixels);
-            bar.inc(u64::from(tile.height));
-        });
+    let rows = if renderer.image().adaptive.is_some() {
+        ADAPTIVE_BAND_ROWS
+    } else {
+        BAND_ROWS
+    };
+    let bands: Vec<_> = film.bands_mut(rows).collect();
+    let samples = pool.install(|| {
+        bands
+            .into_par_iter()
+            .map(|(tile, pixels)| {
+                let traced = renderer.render_tile(tile, pixels);
+                bar.inc(u64::from(tile.height));
+                traced
+            })
+            .sum()
     });
     bar.finish_and_clear();
-    Ok(film)
+    Ok((film, samples))
 }
 
 fn progress_bar(rows: u64, visible: bool) -> ProgressBar {

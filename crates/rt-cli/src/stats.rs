@@ -5,15 +5,24 @@ use rt_optics::Renderer;
 use std::path::Path;
 use std::time::Duration;
 
-/// `wrote OUT: WxH, aa N, S samples in T s (R Msamples/s), K threads, peak memory M MiB`.
+/// `wrote OUT: WxH, aa N, S samples in T s (R Msamples/s), K threads, peak memory M MiB`,
+/// with `aa N adaptive C (P% of full)` under adaptive supersampling, where `samples`
+/// (those traced) falls short of the image's [`Renderer::sample_count`].
 pub(crate) fn summary(
     output: &Path,
     renderer: &Renderer<'_>,
+    samples: u64,
     threads: usize,
     elapsed: Duration,
 ) -> String {
     let image = renderer.image();
-    let samples = renderer.sample_count();
+    let adaptive = image.adaptive.map_or_else(String::new, |c| {
+        let full = renderer.sample_count().max(1) as f64;
+        format!(
+            " adaptive {c} ({:.0}% of full)",
+            100.0 * samples as f64 / full
+        )
+    });
     let secs = elapsed.as_secs_f64();
     let rate = if secs > 0.0 {
         samples as f64 / secs / 1e6
@@ -25,7 +34,7 @@ pub(crate) fn summary(
         |b| format!("peak memory {:.1} MiB", b as f64 / (1024.0 * 1024.0)),
     );
     format!(
-        "wrote {}: {}x{}, aa {}, {samples} samples in {secs:.3} s ({rate:.2} Msamples/s), {threads} thread{}, {memory}",
+        "wrote {}: {}x{}, aa {}{adaptive}, {samples} samples in {secs:.3} s ({rate:.2} Msamples/s), {threads} thread{}, {memory}",
         output.display(),
         image.width,
         image.height,

@@ -262,3 +262,47 @@ fn frame_ranges_render_numbered_files_and_resume_skips_complete_ones() {
         Some(2)
     );
 }
+
+/// `--adaptive C`: the same bytes for any thread count, fewer samples than full
+/// supersampling (the summary says how many), a contrast outside 0..=1 is a usage
+/// error, and `--no-adaptive` renders every sample.
+#[test]
+fn adaptive_supersampling_from_the_command_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let size = ["--width", "160", "--height", "100", "--aa", "3"];
+    let mut images = Vec::new();
+    for threads in ["1", "2", "5"] {
+        let path = dir.path().join(format!("a{threads}.png"));
+        let mut args = size.to_vec();
+        args.extend(["--adaptive", "0.05", "--threads", threads]);
+        let out = render("scenes/chessboard.toml", &path, &args);
+        assert!(out.status.success(), "{}", stderr(&out));
+        let summary = stderr(&out);
+        assert!(summary.contains("aa 3 adaptive 0.05 ("), "{summary}");
+        let samples: u64 = summary
+            .split(", ")
+            .find_map(|part| part.split_once(" samples in"))
+            .and_then(|(n, _)| n.parse().ok())
+            .unwrap_or_else(|| panic!("no sample count in {summary}"));
+        assert!(samples < 160 * 100 * 9 / 2, "{samples} samples: {summary}");
+        images.push(std::fs::read(&path).unwrap());
+    }
+    assert_eq!(images[0], images[1]);
+    assert_eq!(images[0], images[2]);
+    let full = dir.path().join("full.png");
+    let mut args = size.to_vec();
+    args.extend(["--no-adaptive", "-q"]);
+    assert!(
+        render("scenes/chessboard.toml", &full, &args)
+            .status
+            .success()
+    );
+    assert_ne!(std::fs::read(&full).unwrap(), images[0]);
+    let bad = render("scenes/chessboard.toml", &full, &["--adaptive", "2"]);
+    assert_eq!(bad.status.code(), Some(2), "{}", stderr(&bad));
+    assert!(
+        stderr(&bad).contains("expected a contrast from 0 to 1"),
+        "{}",
+        stderr(&bad)
+    );
+}

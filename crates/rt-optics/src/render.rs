@@ -1,12 +1,27 @@
 //! Rendering pixels and tiles: supersampling at fixed positions inside each pixel,
 //! each sample paired with a fixed lens position when the camera has an aperture.
+//!
+//! # Adaptive supersampling
+//!
+//! With [`ImageSettings::adaptive`] set to a contrast `c`, a pixel is first seen
+//! through one *probe*: its sub-pixel sample nearest the centre (the centre itself
+//! for odd `aa`). It gets all `aa²` samples only if the probes of its 3 x 3
+//! neighbourhood differ by more than `c` in Mitchell's contrast
+//! `(max - min) / (max + min)` in some channel (Mitchell, "Generating Antialiased
+//! Images at Low Sampling Densities", SIGGRAPH 1987); otherwise its colour is its
+//! probe. A supersampled pixel is bit for bit the pixel of full supersampling (the
+//! probe is one of its samples, summed in its place). Edges, silhouettes, shadow
+//! borders and texture edges are found; a detail thinner than a pixel that no probe
+//! sees is not, as with every adaptive sampler of this kind (POV-Ray's method 1).
+//! The decision depends only on the coordinates, so tiles and threads cannot change
+//! it: a tile traces the probes of the pixels around it too.
 
 use crate::sampling::lens_sample;
 use crate::{Film, Rgb, Scene, Tile};
 use rt_geom::Hit;
 
 /// Image size and samples.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ImageSettings {
     /// Width in pixels, at least 1.
     pub width: u32,
@@ -14,6 +29,27 @@ pub struct ImageSettings {
     pub height: u32,
     /// Supersampling: `aa` x `aa` samples a pixel, at least 1.
     pub aa: u32,
+    /// `None`: every pixel gets `aa²` samples, as in the original program. `Some(c)`:
+    /// adaptive supersampling at contrast `c` (see the module docs).
+    pub adaptive: Option<f64>,
+}
+
+impl ImageSettings {
+    /// `width` x `height` pixels of `aa` x `aa` samples each, not adaptive.
+    pub fn new(width: u32, height: u32, aa: u32) -> Self {
+        Self {
+            width,
+            height,
+            aa,
+            adaptive: None,
+        }
+    }
+
+    /// The contrast at which adaptive supersampling refines a pixel, if it is on and
+    /// there is more than one sample a pixel.
+    fn contrast(&self) -> Option<f64> {
+        self.adaptive.filter(|_| self.aa > 1)
+    }
 }
 
 /// A scene and an image size: renders any pixel, tile or the whole film.
@@ -52,44 +88,126 @@ impl<'a> Renderer<'a> {
     }
 
     /// [`Renderer::pixel`] with caller-provided working space for set operators, so
-    /// that rendering many pixels allocates once.
+    /// that rendering many pixels allocates once. With adaptive supersampling this
+    /// traces the probes of the pixel's neighbours too; [`Renderer::render_tile`]
+    /// shares them between pixels.
     pub fn pixel_with(&self, x: u32, y: u32, scratch: &mut Vec<Hit>) -> [f32; 3] {
-        let ImageSettings { width, height, aa } = self.image;
-        let aa = aa.max(1);
-        let step = 1.0 / f64::from(aa);
-        let camera = &self.scene.camera;
-        let lens = camera.has_aperture();
-        let mut sum = Rgb::ZERO;
-        for j in 0..aa {
-            let fy = f64::from(y) + (f64::from(j) + 0.5) * step;
-            for i in 0..aa {
-                let fx = f64::from(x) + (f64::from(i) + 0.5) * step;
-                let ray = if lens {
-                    let uv = lens_sample(x, y, j * aa + i, aa);
-                    camera.ray_through_lens(fx, fy, uv, width, height)
-                } else {
-                    camera.ray(fx, fy, width, height)
-                };
-                sum += self.scene.trace(&ray, Rgb::ONE, scratch);
+        let Some(contrast) = self.image.contrast() else {
+            return to_film(self.supersample(x, y, None, scratch));
+        };
+        let (xs, ys) = (x.saturating_sub(1)..=x + 1, y.saturating_sub(1)..=y + 1);
+        let mut window = Window::default();
+        for wy in ys.filter(|&v| v < self.image.height) {
+            for wx in xs.clone().filter(|&v| v < self.image.width) {
+                window.add(self.probe(wx, wy, scratch));
             }
         }
-        let mean = sum * (step * step);
-        // The film stores f32 by design; shading stays in f64 until here.
-        [mean.x as f32, mean.y as f32, mean.z as f32]
+        let probe = self.probe(x, y, scratch);
+        if window.exceeds(contrast) {
+            to_film(self.supersample(x, y, Some(probe), scratch))
+        } else {
+            to_film(probe)
+        }
     }
 
-    /// Renders `tile` into `out`, row-major within the tile.
+    /// The box average of the pixel's `aa` x `aa` samples; the probe sample's value
+    /// is taken from `probe` if given (it is the same trace, summed in its place).
+    fn supersample(&self, x: u32, y: u32, probe: Option<Rgb>, scratch: &mut Vec<Hit>) -> Rgb {
+        let aa = self.image.aa.max(1);
+        let step = 1.0 / f64::from(aa);
+        let (pi, pj) = probe_index(aa);
+        let mut sum = Rgb::ZERO;
+        for j in 0..aa {
+            for i in 0..aa {
+                sum += match probe {
+                    Some(value) if (i, j) == (pi, pj) => value,
+                    _ => self.sample(x, y, i, j, scratch),
+                };
+            }
+        }
+        sum * (step * step)
+    }
+
+    /// Sub-pixel sample `(i, j)` of pixel `(x, y)`: the light along the ray through
+    /// the centre of sub-pixel `(i, j)` of the `aa` x `aa` grid.
+    ///
+    /// With a thin-lens camera, sub-pixel sample `k = j aa + i` goes through the lens
+    /// position [`lens_sample`]`(x, y, k, aa)`.
+    #[inline]
+    fn sample(&self, x: u32, y: u32, i: u32, j: u32, scratch: &mut Vec<Hit>) -> Rgb {
+        let ImageSettings {
+            width, height, aa, ..
+        } = self.image;
+        let aa = aa.max(1);
+        let step = 1.0 / f64::from(aa);
+        let fy = f64::from(y) + (f64::from(j) + 0.5) * step;
+        let fx = f64::from(x) + (f64::from(i) + 0.5) * step;
+        let camera = &self.scene.camera;
+        let ray = if camera.has_aperture() {
+            let uv = lens_sample(x, y, j * aa + i, aa);
+            camera.ray_through_lens(fx, fy, uv, width, height)
+        } else {
+            camera.ray(fx, fy, width, height)
+        };
+        self.scene.trace(&ray, Rgb::ONE, scratch)
+    }
+
+    /// The probe of pixel `(x, y)`: its sample nearest the centre.
+    fn probe(&self, x: u32, y: u32, scratch: &mut Vec<Hit>) -> Rgb {
+        let (i, j) = probe_index(self.image.aa.max(1));
+        self.sample(x, y, i, j, scratch)
+    }
+
+    /// Renders `tile` into `out`, row-major within the tile, and returns the number of
+    /// camera samples traced (fewer than the tile's share of
+    /// [`Renderer::sample_count`] with adaptive supersampling).
     ///
     /// # Panics
     /// If `out` does not hold exactly `tile.len()` pixels.
-    pub fn render_tile(&self, tile: Tile, out: &mut [[f32; 3]]) {
+    pub fn render_tile(&self, tile: Tile, out: &mut [[f32; 3]]) -> u64 {
         assert_eq!(out.len(), tile.len(), "the buffer must be the tile's size");
-        let coords = (tile.y..tile.y + tile.height)
-            .flat_map(|y| (tile.x..tile.x + tile.width).map(move |x| (x, y)));
         let mut scratch = Vec::new();
-        for (slot, (x, y)) in out.iter_mut().zip(coords) {
-            *slot = self.pixel_with(x, y, &mut scratch);
+        let Some(contrast) = self.image.contrast() else {
+            let coords = (tile.y..tile.y + tile.height)
+                .flat_map(|y| (tile.x..tile.x + tile.width).map(move |x| (x, y)));
+            for (slot, (x, y)) in out.iter_mut().zip(coords) {
+                *slot = to_film(self.supersample(x, y, None, &mut scratch));
+            }
+            let aa = u64::from(self.image.aa.max(1));
+            return tile.len() as u64 * aa * aa;
+        };
+        // The probes of the tile and of a border of one pixel around it (within the
+        // image), row-major.
+        let x0 = tile.x.saturating_sub(1);
+        let y0 = tile.y.saturating_sub(1);
+        let x1 = (tile.x + tile.width + 1).min(self.image.width);
+        let y1 = (tile.y + tile.height + 1).min(self.image.height);
+        let pw = (x1 - x0) as usize;
+        let probes: Vec<Rgb> = (y0..y1)
+            .flat_map(|y| (x0..x1).map(move |x| (x, y)))
+            .map(|(x, y)| self.probe(x, y, &mut scratch))
+            .collect();
+        let at = |x: u32, y: u32| probes[(y - y0) as usize * pw + (x - x0) as usize];
+        let mut traced = probes.len() as u64;
+        let extra = u64::from(self.image.aa.max(1)).pow(2) - 1;
+        for (k, slot) in out.iter_mut().enumerate() {
+            let x = tile.x + (k as u32 % tile.width);
+            let y = tile.y + (k as u32 / tile.width);
+            let mut window = Window::default();
+            for wy in y.saturating_sub(1)..(y + 2).min(y1) {
+                for wx in x.saturating_sub(1)..(x + 2).min(x1) {
+                    window.add(at(wx, wy));
+                }
+            }
+            let probe = at(x, y);
+            *slot = if window.exceeds(contrast) {
+                traced += extra;
+                to_film(self.supersample(x, y, Some(probe), &mut scratch))
+            } else {
+                to_film(probe)
+            };
         }
+        traced
     }
 
     /// Renders the whole film on the calling thread.
@@ -105,9 +223,50 @@ impl<'a> Renderer<'a> {
         film
     }
 
-    /// The number of camera samples in the whole image.
+    /// The number of camera samples in the whole image with full supersampling (an
+    /// upper bound with adaptive supersampling: see [`Renderer::render_tile`]).
     pub fn sample_count(&self) -> u64 {
         let aa = u64::from(self.image.aa.max(1));
         u64::from(self.image.width) * u64::from(self.image.height) * aa * aa
+    }
+}
+
+/// The sub-pixel sample nearest the pixel's centre, as `(i, j)`.
+fn probe_index(aa: u32) -> (u32, u32) {
+    (aa / 2, aa / 2)
+}
+
+/// The film stores f32 by design; shading stays in f64 until here.
+fn to_film(c: Rgb) -> [f32; 3] {
+    [c.x as f32, c.y as f32, c.z as f32]
+}
+
+/// The per-channel range of the probes around a pixel.
+struct Window {
+    min: Rgb,
+    max: Rgb,
+}
+
+impl Default for Window {
+    fn default() -> Self {
+        Self {
+            min: Rgb::splat(f64::INFINITY),
+            max: Rgb::splat(f64::NEG_INFINITY),
+        }
+    }
+}
+
+impl Window {
+    fn add(&mut self, c: Rgb) {
+        self.min = self.min.min(c);
+        self.max = self.max.max(c);
+    }
+
+    /// True if Mitchell's contrast `(max - min) / (max + min)` exceeds `contrast` in
+    /// some channel (colours are never negative; an all-black channel has none).
+    fn exceeds(&self, contrast: f64) -> bool {
+        let spread = self.max - self.min;
+        let level = self.max + self.min;
+        (0..3).any(|c| spread[c] > contrast * level[c])
     }
 }

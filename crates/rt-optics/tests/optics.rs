@@ -56,7 +56,7 @@ fn scene(solids: Vec<Solid>, materials: Vec<Material>, lights: Vec<Light>) -> Sc
 }
 
 fn render(scene: &Scene, width: u32, height: u32, aa: u32) -> Film {
-    Renderer::new(scene, ImageSettings { width, height, aa }).render()
+    Renderer::new(scene, ImageSettings::new(width, height, aa)).render()
 }
 
 fn bits(film: &Film) -> Vec<[u32; 3]> {
@@ -865,6 +865,7 @@ fn renders_are_identical_across_runs_and_tiles() {
             width: 37,
             height: 23,
             aa: 2,
+            adaptive: None,
         },
     );
     let whole = renderer.render();
@@ -958,6 +959,7 @@ fn zero_aperture_is_the_pinhole_camera() {
         width: 32,
         height: 24,
         aa: 3,
+        adaptive: None,
     };
     s.camera = Camera::LookAt(lens.view);
     let pinhole = Renderer::new(&s, settings).render();
@@ -975,4 +977,80 @@ fn zero_aperture_is_the_pinhole_camera() {
     // And an open lens does change the picture.
     s.camera = Camera::ThinLens(lens);
     assert_ne!(bits(&pinhole), bits(&Renderer::new(&s, settings).render()));
+}
+
+/// Adaptive supersampling: the same bits however the image is cut up and whether a
+/// pixel is asked alone; every pixel is either exactly its full-supersampling value
+/// (refined) or exactly its probe sample, the single-sample render at the probe
+/// positions (for odd `aa`, the pixel centres: the `aa = 1` image); fewer samples
+/// are traced; and the image stays close to the full one.
+#[test]
+fn adaptive_supersampling_refines_edges_only() {
+    // A pinhole: with a lens, the probe's lens position depends on `aa`.
+    let mut s = showcase();
+    s.camera = Camera::LookAt(look_at(
+        DVec3::new(0.0, 0.5, 1.0),
+        DVec3::new(0.0, 0.0, -6.0),
+        45.0,
+    ));
+    let full_settings = ImageSettings::new(45, 31, 3);
+    let full = Renderer::new(&s, full_settings).render();
+    let centres = Renderer::new(&s, ImageSettings::new(45, 31, 1)).render();
+    let adaptive = Renderer::new(
+        &s,
+        ImageSettings {
+            adaptive: Some(0.05),
+            ..full_settings
+        },
+    );
+    let whole = adaptive.render();
+    let (mut traced, mut probe_rows) = (0, 0);
+    let mut banded = adaptive.film();
+    for (tile, out) in banded.bands_mut(4) {
+        traced += adaptive.render_tile(tile, out);
+        probe_rows += u64::from((tile.y + tile.height + 1).min(31) - tile.y.saturating_sub(1));
+    }
+    assert_eq!(bits(&whole), bits(&banded));
+    let mut tiled = adaptive.film();
+    for tile in tiled.tiles(5) {
+        let mut out = vec![[0.0; 3]; tile.len()];
+        adaptive.render_tile(tile, &mut out);
+        tiled.put_tile(tile, &out);
+    }
+    assert_eq!(bits(&whole), bits(&tiled));
+    // Pixels equal to both (flat background) could be either.
+    let (mut refined, mut probed, mut either) = (0, 0, 0);
+    for y in 0..31 {
+        for x in 0..45 {
+            let p = whole.pixel(x, y);
+            assert_eq!(p, adaptive.pixel(x, y), "({x}, {y}) alone");
+            if p == full.pixel(x, y) {
+                refined += 1;
+                either += u64::from(p == centres.pixel(x, y));
+            } else {
+                assert_eq!(p, centres.pixel(x, y), "({x}, {y})");
+                probed += 1;
+            }
+        }
+    }
+    assert!(
+        refined > 50 && probed > 200,
+        "{refined} refined, {probed} probed"
+    );
+    // The probes of bands of 4 rows, with a row above and below, plus 8 more samples
+    // for each refined pixel.
+    let probes = probe_rows * 45;
+    assert!(
+        (probes + (refined - either) * 8..=probes + refined * 8).contains(&traced),
+        "{traced} samples: {probes} probes, {refined} refined of which {either} also probes"
+    );
+    assert!(traced < adaptive.sample_count() * 3 / 5, "{traced} samples");
+    let max = full.max_component();
+    let worst = full
+        .pixels()
+        .iter()
+        .zip(whole.pixels())
+        .map(|(a, b)| (0..3).map(|c| (a[c] - b[c]).abs()).fold(0.0, f32::max))
+        .fold(0.0, f32::max);
+    assert!(worst < 0.25 * max, "worst difference {worst} of {max}");
 }

@@ -433,6 +433,7 @@ fn textured_renders_are_identical_across_runs_and_tiles() {
             width: 60,
             height: 36,
             aa: 2,
+            adaptive: None,
         },
     );
     let whole = renderer.render();
@@ -508,6 +509,7 @@ fn untextured_and_uniformly_textured_renders_agree() {
         width: 40,
         height: 30,
         aa: 2,
+        adaptive: None,
     };
     let a = Renderer::new(&plain, image).render();
     let b = Renderer::new(&textured, image).render();

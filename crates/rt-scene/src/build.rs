@@ -160,7 +160,20 @@ fn image_settings(def: &ImageDef) -> Result<(ImageSettings, ToneMap)> {
         ToneMapDef::Normalize => ToneMap::Normalize,
         ToneMapDef::Srgb => ToneMap::Srgb { exposure },
     };
-    Ok((ImageSettings { width, height, aa }, tonemap))
+    let adaptive = match &def.adaptive {
+        Some(c) => Some(closed_range(
+            c,
+            0.0,
+            1.0,
+            "adaptive supersampling contrast",
+        )?),
+        None => None,
+    };
+    let image = ImageSettings {
+        adaptive,
+        ..ImageSettings::new(width, height, aa)
+    };
+    Ok((image, tonemap))
 }
 
 fn camera(def: &Spanned<CameraDef>) -> Result<Camera> {

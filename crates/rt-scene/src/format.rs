@@ -36,6 +36,8 @@ pub(crate) struct ImageDef {
     pub width: Option<Spanned<i64>>,
     pub height: Option<Spanned<i64>>,
     pub aa: Option<Spanned<i64>>,
+    /// Adaptive supersampling: the contrast at which a pixel is refined.
+    pub adaptive: Option<Spanned<f64>>,
     pub tonemap: Option<ToneMapDef>,
     pub exposure: Option<Spanned<f64>>,
 }
