@@ -85,6 +85,15 @@ fn solids() -> Vec<(&'static str, Solid)> {
         ("donutbite", placed(bite, centre)),
         ("icosahedron", mesh(polyhedra::icosahedron(centre, 2.0))),
         ("dodecahedron", mesh(polyhedra::dodecahedron(centre, 2.0))),
+        // The same through the BVH, for the ratio the face planes gain.
+        (
+            "icosahedron-bvh",
+            mesh(polyhedra::icosahedron(centre, 2.0).map(|b| b.with_convex_planes(false))),
+        ),
+        (
+            "dodecahedron-bvh",
+            mesh(polyhedra::dodecahedron(centre, 2.0).map(|b| b.with_convex_planes(false))),
+        ),
     ]
 }
 

@@ -4,11 +4,12 @@
 //! A ray meets a convex solid in one interval: it enters through the last face plane
 //! it crosses going in and leaves through the first it crosses going out (Haines,
 //! "Fast Ray-Convex Polyhedron Intersection", Graphics Gems II, 1991, the slab method
-//! of Kay and Kajiya generalised to any planes). For the twenty faces of an
-//! icosahedron that is twenty dot-product pairs and no traversal: about four times
-//! faster than the BVH on the polyhedra of the original's scenes (`cargo bench -p
-//! rt-geom --bench shapes`). It is watertight by construction: there are no edges to
-//! slip through, only the largest and smallest of the planes' parameters.
+//! of Kay and Kajiya generalised to any planes), after a test against a bounding ball.
+//! For the twenty faces of an icosahedron that is at most twenty dot-product pairs
+//! and no traversal; `cargo bench -p rt-geom --bench shapes` measures both ways on
+//! the polyhedra (`icosahedron` against `icosahedron-bvh`). It is watertight by
+//! construction: there are no edges to slip through, only the largest and smallest
+//! of the planes' parameters.
 //!
 //! Coplanar triangles (a pentagon's three) share one plane if they also share a tag.
 //! The plane is the first such triangle's, so a hit reports that triangle; its
@@ -17,8 +18,9 @@
 use super::triangle::triangle_normal;
 use rt_math::{DVec3, Ray};
 
-/// Above this many planes the BVH is the faster way (it visits a few leaves; the
-/// planes are all tested).
+/// The most planes traced this way. The BVH visits a few leaves whatever the count,
+/// the planes are all tested, so the BVH wins for many faces; where exactly was not
+/// measured: this limit keeps to counts near the polyhedra's, where the planes were.
 pub(super) const MAX_PLANES: usize = 32;
 
 /// How far, relative to the mesh's size, a point may stick out beyond a face plane
