@@ -1,6 +1,9 @@
 //! Triangle meshes: built point by point and face by face ([`MeshBuilder`]), traced
 //! through one obvhs BVH each, with the watertight triangle test, and closed meshes
-//! usable in set operations through a robust [`Mesh::contains`].
+//! usable in set operations through a robust [`Mesh::contains`]. A closed convex mesh
+//! of at most 32 face planes and no vertex normals (the regular polyhedra) is traced
+//! by its face planes instead, the same surface faster ([`Mesh::convex_planes`],
+//! [`MeshBuilder::with_convex_planes`]).
 //!
 //! A [`Mesh`] is immutable once built and is shared by [`std::sync::Arc`]: a scene that
 //! places the same mesh many times (`Solid::Mesh(arc.clone()).transformed(t)`) keeps
