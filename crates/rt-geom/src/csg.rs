@@ -147,18 +147,22 @@ impl Csg {
     /// crossings there and holds no point of the ray there, so it is not asked:
     /// the walk below gives the same crossings without it.
     fn walk(&self, ray: &Ray, t_min: f64, t_max: f64, out: &mut Vec<Hit>, first_only: bool) {
-        // Unbounded results (a complement in a union) have an infinite box, which every
-        // ray passes.
+        // Unbounded operands (a complement) have an infinite box, which every ray
+        // passes. The result's own box adds nothing for a union or a difference (it
+        // is the union of the operands' boxes, or the first one's); for an
+        // intersection a ray can pass both boxes and miss their overlap.
         let inv = ray.dir.recip();
-        if !self.bounds.hit_by_inverse(ray.origin, inv, t_min, t_max) {
+        let near_a = self.a_box.hit_by_inverse(ray.origin, inv, t_min, t_max);
+        if !near_a && self.op != SetOp::Union {
             return;
         }
-        let near_a = self.a_box.hit_by_inverse(ray.origin, inv, t_min, t_max);
         let near_b = self.b_box.hit_by_inverse(ray.origin, inv, t_min, t_max);
         let empty = match self.op {
             SetOp::Union => !near_a && !near_b,
-            SetOp::Intersection => !near_a || !near_b,
-            SetOp::Difference => !near_a,
+            SetOp::Intersection => {
+                !near_b || !self.bounds.hit_by_inverse(ray.origin, inv, t_min, t_max)
+            }
+            SetOp::Difference => false,
         };
         if empty {
             return;
