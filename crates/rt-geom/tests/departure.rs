@@ -5,6 +5,9 @@
 //! to the bit, the same solid) and the any-hit answer are those of a query that tests
 //! every solid.
 
+mod common;
+
+use common::Rng;
 use rt_geom::csg::SetOp;
 use rt_geom::mesh::polyhedra;
 use rt_geom::{
@@ -13,33 +16,6 @@ use rt_geom::{
 };
 use rt_math::{DVec3, Ray};
 use std::sync::Arc;
-
-/// A small deterministic generator (SplitMix64, Steele, Lea, Flood, OOPSLA 2014).
-struct Rng(u64);
-
-impl Rng {
-    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        lo + (hi - lo) * ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-
-    fn unit_vector(&mut self) -> DVec3 {
-        loop {
-            let v = DVec3::new(
-                self.uniform(-1.0, 1.0),
-                self.uniform(-1.0, 1.0),
-                self.uniform(-1.0, 1.0),
-            );
-            let l = v.length_squared();
-            if l > 1e-6 && l <= 1.0 {
-                return v / l.sqrt();
-            }
-        }
-    }
-}
 
 fn leaf(shape: Shape) -> Solid {
     Solid::leaf(shape, 0)
@@ -127,7 +103,7 @@ fn spawned(ray: &Ray, hit: &Hit, rng: &mut Rng) -> Vec<Ray> {
     let n = hit.normal;
     let mut dirs = vec![d - 2.0 * d.dot(n) * n, d];
     for _ in 0..4 {
-        dirs.push(rng.unit_vector());
+        dirs.push(rng.direction());
     }
     dirs.into_iter()
         .map(|dir| Ray::new(offset_ray_origin(hit.point, n, dir), dir))
@@ -153,11 +129,11 @@ fn skipping_the_solid_left_changes_no_answer() {
     for (name, scene) in [("small", &small), ("large", &large)] {
         let (mut spawned_rays, mut skipped, mut only) = (0, 0, 0);
         for _ in 0..20_000 {
-            let origin = 16.0 * rng.unit_vector();
+            let origin = 16.0 * rng.direction();
             let aim = DVec3::new(
-                rng.uniform(-7.0, 7.0),
-                rng.uniform(-7.0, 7.0),
-                rng.uniform(-1.0, 8.0),
+                rng.range(-7.0, 7.0),
+                rng.range(-7.0, 7.0),
+                rng.range(-1.0, 8.0),
             );
             let ray = Ray::new(origin, aim - origin);
             let Some(hit) = scene.closest_hit(&ray, 0.0, f64::INFINITY, &mut scratch) else {
@@ -181,7 +157,7 @@ fn skipping_the_solid_left_changes_no_answer() {
                     some.map(|h| (h.t.to_bits(), h.solid)),
                     "{name}: {next:?} leaving {hit:?}"
                 );
-                let t_max = rng.uniform(0.0, 3.0);
+                let t_max = rng.range(0.0, 3.0);
                 assert_eq!(
                     scene.any_hit(&next, 0.0, t_max, &mut scratch),
                     scene.any_hit_from(&next, from, 0.0, t_max, &mut scratch),

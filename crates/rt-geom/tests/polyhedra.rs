@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::{Spec, check_solid, local_ray, transform};
+use common::{Rng, Spec, check_solid, local_ray, transform};
 use proptest::prelude::*;
 use rt_geom::mesh::{Crossings, polyhedra};
 use rt_geom::{Mesh, MeshBuilder, MeshError, SetOp, Shape, Solid, Sphere};
@@ -346,14 +346,14 @@ fn face_planes_answer_as_the_bvh_does() {
         let mut edge_ties = 0;
         for k in 0..20_000 {
             let origin = if k % 3 == 0 {
-                centre + 0.2 * size * rng.unit_vector() * rng.uniform(0.0, 1.0)
+                centre + 0.2 * size * rng.direction() * rng.range(0.0, 1.0)
             } else {
-                centre + 2.0 * size * rng.unit_vector()
+                centre + 2.0 * size * rng.direction()
             };
-            let aim = centre + 0.6 * size * rng.unit_vector() * rng.uniform(0.0, 1.0);
+            let aim = centre + 0.6 * size * rng.direction() * rng.range(0.0, 1.0);
             let ray = rt_math::Ray::new(origin, aim - origin);
             let t_max = if k % 5 == 0 {
-                rng.uniform(0.0, 2.0)
+                rng.range(0.0, 2.0)
             } else {
                 f64::INFINITY
             };
@@ -396,7 +396,7 @@ fn face_planes_answer_as_the_bvh_does() {
                     "{name} {ray:?}"
                 );
             }
-            let p = centre + 0.7 * size * rng.unit_vector() * rng.uniform(0.0, 1.0);
+            let p = centre + 0.7 * size * rng.direction() * rng.range(0.0, 1.0);
             assert_eq!(planes.contains(p), bvh.contains(p), "{name} {p}");
         }
         assert!(edge_ties < 20, "{name}: {edge_ties} hits on edges");
@@ -420,32 +420,4 @@ fn face_planes_answer_as_the_bvh_does() {
         .build()
         .unwrap();
     assert_eq!(ball.convex_planes(), None, "80 faces");
-}
-
-/// A small deterministic generator (SplitMix64, Steele, Lea, Flood, OOPSLA 2014).
-struct Rng(u64);
-
-impl Rng {
-    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        lo + (hi - lo) * ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-
-    /// Uniform on the unit sphere.
-    fn unit_vector(&mut self) -> DVec3 {
-        loop {
-            let v = DVec3::new(
-                self.uniform(-1.0, 1.0),
-                self.uniform(-1.0, 1.0),
-                self.uniform(-1.0, 1.0),
-            );
-            let l = v.length_squared();
-            if l > 1e-6 && l <= 1.0 {
-                return v / l.sqrt();
-            }
-        }
-    }
 }

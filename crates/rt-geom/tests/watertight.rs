@@ -8,46 +8,11 @@
 //! times as many.
 
 use rt_geom::mesh::polyhedra;
+mod common;
+
+use common::Rng;
 use rt_geom::{Mesh, MeshBuilder};
 use rt_math::{DVec3, Ray};
-
-/// A small deterministic generator (SplitMix64, Steele, Lea, Flood, OOPSLA 2014).
-struct Rng(u64);
-
-impl Rng {
-    fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        z ^ (z >> 31)
-    }
-    /// Uniform in `[0, 1)`.
-    fn unit(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.unit()
-    }
-    /// Uniform on the unit sphere.
-    fn direction(&mut self) -> DVec3 {
-        loop {
-            let v = DVec3::new(
-                self.range(-1.0, 1.0),
-                self.range(-1.0, 1.0),
-                self.range(-1.0, 1.0),
-            );
-            let l = v.length_squared();
-            if l > 1e-6 && l <= 1.0 {
-                return v / l.sqrt();
-            }
-        }
-    }
-    /// Uniform in the ball of `radius` around `center`.
-    fn in_ball(&mut self, center: DVec3, radius: f64) -> DVec3 {
-        center + self.direction() * radius * self.unit().cbrt()
-    }
-}
 
 /// The total number of rays of this file.
 fn total_rays() -> usize {
