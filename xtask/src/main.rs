@@ -11,10 +11,11 @@ const HELP: &str = "\
 cargo xtask COMMAND
 
 Commands:
-  render-scenes [--threads N] [--out DIR] [NAME...]
+  render-scenes [--threads N] [--out DIR] [--adaptive C] [NAME...]
       Render every scenes/*.toml (or the named ones) at its own size and aa with the
       release binary into DIR (default target/scenes), printing each render's time.
-  bench [--runs N] [--scenes a,b] [--no-criterion]
+      --adaptive C renders with adaptive supersampling at contrast C.
+  bench [--runs N] [--scenes a,b] [--adaptive C] [--no-criterion]
       Time whole renders of the given scenes (default: sphere) at 1 and 2 threads,
       interleaved run by run so both see the same machine load; report min and
       median wall time and the 1-thread/2-thread ratio. Then run the criterion
@@ -138,14 +139,27 @@ fn scene_names() -> Result<Vec<String>, String> {
     Ok(names)
 }
 
-fn render_once(exe: &Path, scene: &str, out: &Path, threads: &str) -> Result<Duration, String> {
+/// Renders scene `scene` to `out` with `threads` threads (and `--adaptive C` if
+/// `adaptive` is given) and returns the wall time.
+fn render_once(
+    exe: &Path,
+    scene: &str,
+    out: &Path,
+    threads: &str,
+    adaptive: Option<&str>,
+) -> Result<Duration, String> {
     let start = Instant::now();
-    let output = Command::new(exe)
+    let mut command = Command::new(exe);
+    command
         .arg("render")
         .arg(root().join("scenes").join(format!("{scene}.toml")))
         .arg("-o")
         .arg(out)
-        .args(["--threads", threads, "--quiet"])
+        .args(["--threads", threads, "--quiet"]);
+    if let Some(contrast) = adaptive {
+        command.args(["--adaptive", contrast]);
+    }
+    let output = command
         .output()
         .map_err(|e| format!("cannot run rt: {e}"))?;
     let elapsed = start.elapsed();
@@ -169,7 +183,8 @@ fn render_scenes(args: &[String]) -> Result<(), String> {
         flag_value(args, "--out").map_or_else(|| root().join("target/scenes"), PathBuf::from);
     std::fs::create_dir_all(&out_dir)
         .map_err(|e| format!("cannot create {}: {e}", out_dir.display()))?;
-    let chosen = positional(args, &["--threads", "--out"]);
+    let adaptive = flag_value(args, "--adaptive");
+    let chosen = positional(args, &["--threads", "--out", "--adaptive"]);
     let names = if chosen.is_empty() {
         scene_names()?
     } else {
@@ -185,7 +200,7 @@ fn render_scenes(args: &[String]) -> Result<(), String> {
     let mut total = Duration::ZERO;
     for name in &names {
         let out = out_dir.join(format!("{name}.png"));
-        let t = render_once(&exe, name, &out, &threads)?;
+        let t = render_once(&exe, name, &out, &threads, adaptive)?;
         total += t;
         println!(
             "{name:<16} {:>9.3} s  -> {}",
@@ -212,6 +227,7 @@ fn bench(args: &[String]) -> Result<(), String> {
         .split(',')
         .map(str::to_owned)
         .collect();
+    let adaptive = flag_value(args, "--adaptive");
     let exe = build_rt()?;
     let out_dir = root().join("target/bench");
     std::fs::create_dir_all(&out_dir)
@@ -224,12 +240,12 @@ fn bench(args: &[String]) -> Result<(), String> {
     for scene in &scenes {
         let out = out_dir.join(format!("{scene}.png"));
         // One warm-up run each so the file cache and CPU clocks settle.
-        render_once(&exe, scene, &out, "1")?;
-        render_once(&exe, scene, &out, "2")?;
+        render_once(&exe, scene, &out, "1", adaptive)?;
+        render_once(&exe, scene, &out, "2", adaptive)?;
         let (mut one, mut two) = (Vec::new(), Vec::new());
         for _ in 0..runs {
-            one.push(render_once(&exe, scene, &out, "1")?.as_secs_f64());
-            two.push(render_once(&exe, scene, &out, "2")?.as_secs_f64());
+            one.push(render_once(&exe, scene, &out, "1", adaptive)?.as_secs_f64());
+            two.push(render_once(&exe, scene, &out, "2", adaptive)?.as_secs_f64());
         }
         let (min1, med1) = min_median(&mut one);
         let (min2, med2) = min_median(&mut two);
