@@ -243,6 +243,50 @@ impl Aggregate {
                 .any(|(i, s)| crosses(offset + i, s))
     }
 
+    /// The normal to shade `hit` with (found along `ray`): the interpolated vertex
+    /// normal where the hit is on a mesh with vertex normals that is a top-level solid
+    /// (or a top-level solid's only content, under transforms), see
+    /// [`crate::Mesh::shading_normal`]; else the geometric [`Hit::normal`]. Turned to
+    /// the side of [`Hit::normal`], so complements and back faces stay consistent.
+    /// Meshes inside set operations or groups are shaded flat.
+    pub fn shading_normal(&self, hit: &Hit, ray: &Ray) -> DVec3 {
+        if hit.prim == crate::hit::NO_PRIM {
+            return hit.normal;
+        }
+        let Some(mut solid) = self.solids().nth(hit.solid as usize) else {
+            return hit.normal;
+        };
+        // The transforms between the world and the mesh, outermost first.
+        let mut local = *ray;
+        let mut transforms: [Option<&crate::Transform>; 4] = [None; 4];
+        let mut depth = 0;
+        let mesh = loop {
+            match solid {
+                Solid::Mesh(mesh) => break mesh,
+                Solid::Transformed(boxed) if depth < transforms.len() => {
+                    local = boxed.0.ray_to_object(&local);
+                    transforms[depth] = Some(&boxed.0);
+                    depth += 1;
+                    solid = &boxed.1;
+                }
+                _ => return hit.normal,
+            }
+        };
+        if mesh.vertex_normals().is_none() || hit.prim as usize >= mesh.triangle_count() {
+            return hit.normal;
+        }
+        let triangle = crate::mesh::TriangleHit {
+            triangle: hit.prim as usize,
+            t: hit.t,
+            entering: hit.entering,
+        };
+        let mut n = mesh.shading_normal(&local, &triangle);
+        for t in transforms[..depth].iter().rev().flatten() {
+            n = t.normal_to_world(n);
+        }
+        if n.dot(hit.normal) < 0.0 { -n } else { n }
+    }
+
     /// Which solids a ray from `from` tests.
     ///
     /// A ray that leaves a convex or flat solid for good skips it. A ray that enters

@@ -206,6 +206,7 @@ fn hit(ray: &Ray, c: Crossing, entering: bool, tag: SurfaceTag) -> Hit {
         entering,
         tag,
         solid: crate::hit::NO_SOLID,
+        prim: crate::hit::NO_PRIM,
         local: point,
         local_normal: c.normal,
     }

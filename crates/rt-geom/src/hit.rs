@@ -10,6 +10,9 @@ pub type SurfaceTag = u32;
 /// [`Hit::solid`] of a hit found without an aggregate.
 pub const NO_SOLID: u32 = u32::MAX;
 
+/// [`Hit::prim`] of a hit on anything but a mesh.
+pub const NO_PRIM: u32 = u32::MAX;
+
 /// Where a ray crosses a surface.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Hit {
@@ -27,6 +30,10 @@ pub struct Hit {
     /// aggregate's order, see [`crate::Aggregate::solids`]); [`NO_SOLID`] from a query
     /// on a bare solid. A ray spawned here names it in a [`crate::Departure`].
     pub solid: u32,
+    /// The triangle of a mesh hit, by its number in the mesh ([`crate::Mesh::triangle`]);
+    /// [`NO_PRIM`] on other surfaces. With [`Hit::solid`] it finds the vertex normals
+    /// for smooth shading ([`crate::Aggregate::shading_normal`]).
+    pub prim: u32,
     /// The crossing point in the leaf solid's own coordinates: where the leaf's shape
     /// (or mesh) computed it, before any [`crate::Transform`] above it. Textures are
     /// evaluated here, so a pattern moves, turns and scales with its solid.
@@ -50,6 +57,7 @@ impl Hit {
             entering,
             tag,
             solid: NO_SOLID,
+            prim: NO_PRIM,
             local: point,
             local_normal: normal,
         }

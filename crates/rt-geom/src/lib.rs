@@ -43,7 +43,7 @@ pub use cone::Cone;
 pub use csg::{Csg, SetOp};
 pub use cuboid::Cuboid;
 pub use cylinder::Cylinder;
-pub use hit::{Hit, NO_SOLID, SurfaceTag, offset_ray_origin};
+pub use hit::{Hit, NO_PRIM, NO_SOLID, SurfaceTag, offset_ray_origin};
 pub use mesh::{Mesh, MeshBuilder, MeshError};
 pub use plane::Plane;
 pub use ring::Ring;

@@ -70,6 +70,7 @@ impl Plane {
                 entering,
                 tag,
                 solid: crate::hit::NO_SOLID,
+                prim: crate::hit::NO_PRIM,
                 local: point,
                 local_normal: self.normal,
             }

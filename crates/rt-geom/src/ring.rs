@@ -76,6 +76,7 @@ impl Ring {
                 entering: true,
                 tag,
                 solid: crate::hit::NO_SOLID,
+                prim: crate::hit::NO_PRIM,
                 local: point,
                 local_normal: normal,
             }

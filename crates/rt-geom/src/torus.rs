@@ -283,6 +283,7 @@ fn hit(ray: &Ray, c: &Crossing, tag: SurfaceTag) -> Hit {
         entering: c.entering,
         tag,
         solid: crate::hit::NO_SOLID,
+        prim: crate::hit::NO_PRIM,
         local: point,
         local_normal: normal,
     }

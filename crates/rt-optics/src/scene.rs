@@ -131,6 +131,20 @@ pub struct Bounce {
     pub reflectance: f64,
 }
 
+impl Bounce {
+    /// True if the mirror ray leaves on the side the incoming direction `dir` came
+    /// from and the refracted ray, if any, goes on to the other side, judged by the
+    /// surface's true normal `geometric`.
+    pub fn keeps_sides(&self, dir: DVec3, geometric: DVec3) -> bool {
+        let incoming = dir.dot(geometric);
+        let back = self.reflected.dir.dot(geometric) * incoming < 0.0;
+        let through = self
+            .refracted
+            .is_none_or(|r| r.ray.dir.dot(geometric) * incoming > 0.0);
+        back && through
+    }
+}
+
 /// The ray a transparent surface passes on.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Refraction {
@@ -226,19 +240,30 @@ impl Scene {
     ) -> Rgb {
         let material = self.material(hit);
         let mut colour = Rgb::ZERO;
+        // Smooth shading: a mesh's interpolated vertex normal, where it has them.
+        let shading = self.geometry.shading_normal(hit, ray);
         // A texture scales `matte` and `gloss` (see `Material`), so where they are zero
         // their textures cannot make them otherwise, and the tests below hold.
         if material.opacity > 0.0 && material.matte != Rgb::ZERO {
+            let lit = Hit {
+                normal: shading,
+                ..*hit
+            };
             colour += material.opacity
                 * material.matte_at(hit)
                 * intensity
-                * self.direct_light(hit, scratch);
+                * self.direct_light(&lit, scratch);
         }
         if material.transparency() <= 0.0 && material.gloss == Rgb::ZERO {
             // Opaque matte: no secondary rays (and no cost for them).
             return colour;
         }
-        let bounce = self.bounce(ray, hit, medium_ior);
+        let mut bounce = self.bounce_about(ray, hit, shading, medium_ior);
+        if shading != hit.normal && !bounce.keeps_sides(ray.dir, hit.normal) {
+            // The shading normal tipped a ray through the surface: bend and mirror
+            // about the true one.
+            bounce = self.bounce(ray, hit, medium_ior);
+        }
         if let Some(refraction) = bounce.refracted {
             colour += self.trace_from(
                 &refraction.ray,
@@ -277,12 +302,19 @@ impl Scene {
     ///   `Rp = ((n1 cos θt - n2 cos θi) / (n1 cos θt + n2 cos θi))²`; at normal
     ///   incidence both are `((n1 - n2) / (n1 + n2))²`.
     pub fn bounce(&self, ray: &Ray, hit: &Hit, medium_ior: f64) -> Bounce {
+        self.bounce_about(ray, hit, hit.normal, medium_ior)
+    }
+
+    /// [`Scene::bounce`] with the directions taken about the unit normal `n` (a
+    /// shading normal on the side of `hit.normal`); rays still start off the surface
+    /// by `hit.normal`.
+    fn bounce_about(&self, ray: &Ray, hit: &Hit, n: DVec3, medium_ior: f64) -> Bounce {
         let material = self.material(hit);
         let d = ray.dir.normalize();
-        let n = hit.normal;
+        let geometric = hit.normal;
         let d_dot_n = d.dot(n);
         let mirror = d - 2.0 * d_dot_n * n;
-        let reflected = Ray::new(offset_ray_origin(hit.point, n, mirror), mirror);
+        let reflected = Ray::new(offset_ray_origin(hit.point, geometric, mirror), mirror);
         let transparency = material.transparency().max(0.0);
         let mut reflectance = 0.0;
         let mut refracted = None;
@@ -294,7 +326,7 @@ impl Scene {
             };
             let cos_i = cos_i.min(1.0);
             // Stepped to the side the ray goes on to; a refracted ray starts here too.
-            let past = offset_ray_origin(hit.point, n, d);
+            let past = offset_ray_origin(hit.point, geometric, d);
             let (n1, n2) = (medium_ior, self.medium_past(hit, past));
             let eta = n1 / n2;
             let sin2_t = eta * eta * (1.0 - cos_i * cos_i);

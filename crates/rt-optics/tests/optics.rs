@@ -72,6 +72,7 @@ fn surface(point: DVec3, normal: DVec3) -> Hit {
         entering: true,
         tag: 0,
         solid: rt_geom::NO_SOLID,
+        prim: rt_geom::NO_PRIM,
         local: point,
         local_normal: normal,
     }
@@ -1053,4 +1054,128 @@ fn adaptive_supersampling_refines_edges_only() {
         .map(|(a, b)| (0..3).map(|c| (a[c] - b[c]).abs()).fold(0.0, f32::max))
         .fold(0.0, f32::max);
     assert!(worst < 0.25 * max, "worst difference {worst} of {max}");
+}
+
+/// Smooth shading: a geodesic sphere with its radial vertex normals, moved and turned,
+/// lit by one point light, is shaded with the radial direction at each hit point
+/// (Phong's interpolation of radial normals over a flat triangle gives exactly that
+/// direction), so to rounding as `n . L^ / |L|²` of a true sphere there, where the same
+/// triangles shaded flat are off by tens of percent; and a glass one, bending rays
+/// about its smooth normals, shows a floor behind it much as a glass ball does.
+#[test]
+fn vertex_normals_shade_meshes_smoothly() {
+    use rt_geom::mesh::polyhedra;
+    let smooth = polyhedra::icosphere(DVec3::ZERO, 1.0, 2)
+        .unwrap()
+        .build()
+        .unwrap();
+    let mut b = rt_geom::MeshBuilder::new();
+    for (i, &p) in smooth.points().iter().enumerate() {
+        b.add_point(i, p).unwrap();
+    }
+    for t in 0..smooth.triangle_count() {
+        b.add_triangle(smooth.triangle(t)).unwrap();
+    }
+    let flat = b.build().unwrap();
+    assert!(smooth.vertex_normals().is_some() && flat.vertex_normals().is_none());
+    let centre = DVec3::new(0.3, -0.2, -6.0);
+    let place = |mesh: rt_geom::Mesh| {
+        Solid::Mesh(std::sync::Arc::new(mesh))
+            .transformed(
+                Transform::rotate_about(DVec3::ZERO, DVec3::new(1.0, 2.0, 0.5), 33.0).unwrap(),
+            )
+            .transformed(Transform::translate(centre))
+    };
+    let light = DVec3::new(4.0, 5.0, 2.0);
+    let lit = |mesh| {
+        scene(
+            vec![place(mesh)],
+            vec![Material::matte(Rgb::ONE)],
+            vec![Light::Point {
+                position: light,
+                colour: Rgb::ONE,
+            }],
+        )
+    };
+    let (smooth_scene, flat_scene) = (lit(smooth), lit(flat));
+    let mut scratch = Vec::new();
+    let (mut worst_smooth, mut worst_flat, mut seen) = (0.0f64, 0.0f64, 0);
+    for k in 0..400 {
+        let (u, v) = (
+            f64::from(k % 20) / 20.0 - 0.5,
+            f64::from(k / 20) / 20.0 - 0.5,
+        );
+        let ray = Ray::new(DVec3::ZERO, centre + DVec3::new(2.2 * u, 2.2 * v, 0.0));
+        let Some(hit) = smooth_scene
+            .geometry
+            .closest_hit(&ray, 0.0, f64::INFINITY, &mut scratch)
+        else {
+            continue;
+        };
+        let to_light = light - hit.point;
+        let truth =
+            (hit.point - centre).normalize().dot(to_light.normalize()) / to_light.length_squared();
+        if truth <= 1e-3 {
+            continue; // the terminator, where facets cast their own shadows
+        }
+        seen += 1;
+        let got = |s: &Scene, scratch: &mut Vec<Hit>| s.trace(&ray, Rgb::ONE, scratch).x;
+        let smooth_off = (got(&smooth_scene, &mut scratch) - truth).abs() / truth;
+        let flat_off = (got(&flat_scene, &mut scratch) - truth).abs() / truth;
+        worst_smooth = worst_smooth.max(smooth_off);
+        worst_flat = worst_flat.max(flat_off);
+    }
+    assert!(seen > 100, "{seen} lit pixels");
+    assert!(worst_smooth < 1e-9, "smooth: {worst_smooth}");
+    assert!(worst_flat > 0.1, "flat: {worst_flat}");
+
+    // Glass: the view through it of a lit floor, against a true glass ball's.
+    let glass = |solid: Solid| {
+        scene(
+            vec![solid, half_space(DVec3::new(0.0, -1.2, 0.0), DVec3::Y, 1)],
+            vec![clear(1.5), Material::matte(Rgb::ONE)],
+            vec![Light::Point {
+                position: light,
+                colour: Rgb::splat(40.0),
+            }],
+        )
+    };
+    let mesh_of = |normals: bool| {
+        let m = polyhedra::icosphere(DVec3::ZERO, 1.0, 3)
+            .unwrap()
+            .build()
+            .unwrap();
+        if normals {
+            return m;
+        }
+        let mut b = rt_geom::MeshBuilder::new();
+        for (i, &p) in m.points().iter().enumerate() {
+            b.add_point(i, p).unwrap();
+        }
+        for t in 0..m.triangle_count() {
+            b.add_triangle(m.triangle(t)).unwrap();
+        }
+        b.build().unwrap()
+    };
+    let ball = glass(ball(centre, 1.0, 0));
+    let smooth = glass(place(mesh_of(true)));
+    let flat = glass(place(mesh_of(false)));
+    let (mut off_smooth, mut off_flat, mut total) = (0.0, 0.0, 0.0);
+    for k in 0..900 {
+        let (u, v) = (
+            f64::from(k % 30) / 30.0 - 0.5,
+            f64::from(k / 30) / 30.0 - 0.5,
+        );
+        let ray = Ray::new(DVec3::ZERO, centre + DVec3::new(1.6 * u, 1.6 * v, 0.0));
+        let truth = ball.trace(&ray, Rgb::ONE, &mut scratch).x;
+        total += truth;
+        off_smooth += (smooth.trace(&ray, Rgb::ONE, &mut scratch).x - truth).abs();
+        off_flat += (flat.trace(&ray, Rgb::ONE, &mut scratch).x - truth).abs();
+    }
+    // Measured: 0.8% and 13% of the total.
+    assert!(total > 0.0);
+    assert!(
+        off_smooth < 0.02 * total && off_smooth * 5.0 < off_flat,
+        "smooth {off_smooth}, flat {off_flat} of {total}"
+    );
 }

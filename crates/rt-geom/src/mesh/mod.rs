@@ -13,9 +13,10 @@
 //! t_max`, `Hit::normal` is the unit geometric normal of the triangle hit, on the side
 //! its counter-clockwise winding faces, and `Hit::entering` is `dir · normal < 0`, which
 //! for a closed, outward-wound mesh means the ray enters the solid. Each face's
-//! surface tag is reported. Interpolated vertex normals for smooth shading are kept
-//! and available from [`Mesh::shading_normal`]; the `Hit` record has no room for them
-//! yet, so the renderer still shades with the geometric normal.
+//! surface tag is reported, and [`Hit::prim`] names the triangle. Interpolated vertex
+//! normals for smooth shading come from [`Mesh::shading_normal`], which
+//! [`crate::Aggregate::shading_normal`] asks for a hit on a mesh that is a top-level
+//! solid.
 //!
 //! Scene file (once rt-scene reads meshes; the polyhedra of [`polyhedra`] by name):
 //! ```toml
@@ -304,6 +305,7 @@ impl Mesh {
             entering: hit.entering,
             tag: self.triangle_tag(hit.triangle),
             solid: crate::hit::NO_SOLID,
+            prim: hit.triangle as u32,
             local: point,
             local_normal: normal,
         }
