@@ -254,24 +254,33 @@ fn kaleidoscope_has_no_speckles() {
     assert_eq!(speckles, [], "isolated outliers");
 }
 
-/// A compact mesh (`compact = true`) renders the same image as the default layout.
+/// A compact mesh (`compact = true`) renders the same image as the default layout
+/// (the bunny is shaded smoothly, with normals averaged from its faces, in both);
+/// without `smooth = true` the image differs.
 #[test]
 fn compact_meshes_render_the_same_image() {
     let path = tests::repo_root().join("scenes/bunny.toml");
     let text = std::fs::read_to_string(&path).expect("scenes/bunny.toml is readable");
-    let from = r#"mesh = { file = "models/bunny.obj" }"#;
+    let from = r#"mesh = { file = "models/bunny.obj", smooth = true }"#;
     assert!(text.contains(from), "the bunny scene names its mesh file");
     let compact_text = text.replace(
         from,
-        r#"mesh = { file = "models/bunny.obj", compact = true }"#,
+        r#"mesh = { file = "models/bunny.obj", smooth = true, compact = true }"#,
     );
+    let flat_text = text.replace(from, r#"mesh = { file = "models/bunny.obj" }"#);
     let name = path.to_string_lossy();
     let default = rt_scene::parse(&text, &name).unwrap_or_else(|e| panic!("{}", e.one_line()));
     let compact =
         rt_scene::parse(&compact_text, &name).unwrap_or_else(|e| panic!("{}", e.one_line()));
+    let flat = rt_scene::parse(&flat_text, &name).unwrap_or_else(|e| panic!("{}", e.one_line()));
     let (a, b) = (render(&default, 96, 72, 1), render(&compact, 96, 72, 1));
     assert_eq!(
         image_snapshot(&a, &default.tonemap),
         image_snapshot(&b, &compact.tonemap)
+    );
+    let c = render(&flat, 96, 72, 1);
+    assert_ne!(
+        image_snapshot(&a, &default.tonemap),
+        image_snapshot(&c, &flat.tonemap)
     );
 }

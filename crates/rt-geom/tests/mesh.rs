@@ -599,3 +599,58 @@ fn compact_meshes_give_the_same_hits_in_less_memory() {
     }
     assert!(hits > 5_000, "only {hits} hits");
 }
+
+/// `MeshBuilder::smooth`: without normals of its own, a mesh gets each point's normal
+/// averaged from its faces, area-weighted: the radial direction at each vertex of a
+/// regular icosahedron (by symmetry), and the face's normal on a lone triangle.
+/// Normals given point by point are kept.
+#[test]
+fn smooth_meshes_average_their_face_normals() {
+    let centre = DVec3::new(1.0, -2.0, 0.5);
+    let ico = polyhedra::icosahedron(centre, 1.5)
+        .unwrap()
+        .smooth()
+        .build()
+        .unwrap();
+    let normals = ico.vertex_normals().expect("smooth meshes have normals");
+    for (p, n) in ico.points().iter().zip(normals) {
+        assert!(
+            (*n - (*p - centre).normalize()).length() < 1e-12,
+            "{p}: {n}"
+        );
+    }
+    assert_eq!(
+        ico.convex_planes(),
+        None,
+        "normals shade the triangles apart"
+    );
+    let flat = polyhedra::icosahedron(centre, 1.5)
+        .unwrap()
+        .build()
+        .unwrap();
+    assert!(flat.vertex_normals().is_none());
+    let mut lone = unit_triangle().smooth();
+    lone.add_triangle([0, 1, 2]).unwrap();
+    let lone = lone.build().unwrap();
+    assert!(
+        lone.vertex_normals()
+            .unwrap()
+            .iter()
+            .all(|&n| n == DVec3::Z)
+    );
+    let mut given = MeshBuilder::new().smooth();
+    for (i, p) in [DVec3::ZERO, DVec3::X, DVec3::Y].into_iter().enumerate() {
+        given
+            .add_point_with_normal(i, p, DVec3::new(0.0, 1.0, 1.0))
+            .unwrap();
+    }
+    given.add_triangle([0, 1, 2]).unwrap();
+    let kept = given.build().unwrap();
+    let want = DVec3::new(0.0, 1.0, 1.0).normalize();
+    assert!(
+        kept.vertex_normals()
+            .unwrap()
+            .iter()
+            .all(|&n| (n - want).length() < 1e-15)
+    );
+}

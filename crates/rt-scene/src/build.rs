@@ -566,8 +566,8 @@ struct Builder<'a> {
     /// Mesh files loaded so far, by path, default tag and whether that tag covers
     /// every face: instances share one mesh and one BVH.
     /// Meshes read from files, by path, tag, whether the solid has its own
-    /// material, and layout.
-    meshes: HashMap<(PathBuf, SurfaceTag, bool, bool), Arc<Mesh>>,
+    /// material, layout, and smoothing.
+    meshes: HashMap<(PathBuf, SurfaceTag, bool, bool, bool), Arc<Mesh>>,
 }
 
 impl<'a> Builder<'a> {
@@ -831,11 +831,15 @@ impl<'a> Builder<'a> {
     ) -> Result<Arc<Mesh>> {
         let m = def.get_ref();
         let compact = m.compact.unwrap_or(false);
+        let smooth = m.smooth.unwrap_or(false);
         match (&m.file, &m.points, &m.faces) {
             (None, Some(points), Some(faces)) => {
                 let mut builder = MeshBuilder::new().with_tag(tag);
                 if compact {
                     builder = builder.compact();
+                }
+                if smooth {
+                    builder = builder.smooth();
                 }
                 for (i, p) in points.iter().enumerate() {
                     builder
@@ -864,7 +868,7 @@ impl<'a> Builder<'a> {
             }
             (Some(file), None, None) => {
                 let path = self.base.join(file.get_ref());
-                let key = (path.clone(), tag, own_tag, compact);
+                let key = (path.clone(), tag, own_tag, compact, smooth);
                 if let Some(mesh) = self.meshes.get(&key) {
                     return Ok(Arc::clone(mesh));
                 }
@@ -873,6 +877,7 @@ impl<'a> Builder<'a> {
                     .with_default_tag(tag)
                     .with_skip_degenerate_faces(true)
                     .with_compact(compact)
+                    .with_smooth(smooth)
                     .with_materials(if own_tag {
                         MaterialTags::Ignore
                     } else {

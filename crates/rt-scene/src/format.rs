@@ -306,6 +306,8 @@ pub(crate) struct MeshDef {
     pub file: Option<Spanned<String>>,
     /// Build the compact layout (less memory, somewhat slower rays).
     pub compact: Option<bool>,
+    /// Shade smoothly with normals averaged from the faces, where none are given.
+    pub smooth: Option<bool>,
     pub points: Option<Vec<Spanned<Vec3>>>,
     pub faces: Option<Vec<Spanned<Vec<Spanned<i64>>>>>,
 }

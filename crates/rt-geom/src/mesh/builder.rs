@@ -180,6 +180,8 @@ pub struct MeshBuilder {
     compact: bool,
     /// Set to refuse the convex planes (`with_convex_planes(false)`).
     no_planes: bool,
+    /// Compute vertex normals from the faces if none are given (`smooth()`).
+    smooth: bool,
 }
 
 impl MeshBuilder {
@@ -202,6 +204,16 @@ impl MeshBuilder {
     /// `RTC_SCENE_FLAG_COMPACT` makes the same trade.
     pub fn compact(mut self) -> Self {
         self.compact = true;
+        self
+    }
+
+    /// Shades the mesh smoothly even without vertex normals: [`MeshBuilder::build`]
+    /// then gives each point the sum of the (area-weighted) normals of the triangles
+    /// around it, normalised (Gouraud's averaging, weighted by area as in Max,
+    /// "Weights for Computing Vertex Normals from Facet Normals", JGT 4(2), 1999).
+    /// Normals given point by point take precedence.
+    pub fn smooth(mut self) -> Self {
+        self.smooth = true;
         self
     }
 
@@ -395,7 +407,8 @@ impl MeshBuilder {
             return Err(MeshError::Empty);
         }
         let normals = if self.normal_count == 0 {
-            None
+            self.smooth
+                .then(|| face_normals(&self.points, &self.triangles))
         } else if self.normal_count < self.points.len() {
             let index = self
                 .normals
@@ -426,4 +439,20 @@ impl MeshBuilder {
             planes: !self.no_planes,
         }))
     }
+}
+
+/// Per point, the normalised sum of the unnormalised normals (twice the areas) of the
+/// triangles that use it; `+z` for a point no triangle with area uses.
+fn face_normals(points: &[DVec3], triangles: &[[u32; 3]]) -> Vec<DVec3> {
+    let mut sums = vec![DVec3::ZERO; points.len()];
+    for t in triangles {
+        let [a, b, c] = t.map(|i| points[i as usize]);
+        let n = (b - a).cross(c - a);
+        for &i in t {
+            sums[i as usize] += n;
+        }
+    }
+    sums.into_iter()
+        .map(|n| n.try_normalize().unwrap_or(DVec3::Z))
+        .collect()
 }

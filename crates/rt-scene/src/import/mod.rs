@@ -120,12 +120,21 @@ pub struct ImportOptions<'a> {
     /// Build a compact mesh (see `rt_geom::MeshBuilder::compact`): about 45 instead of
     /// about 115 bytes per triangle, for somewhat lower ray throughput.
     pub compact: bool,
+    /// Shade smoothly with normals averaged from the faces where the file gives none
+    /// (see `rt_geom::MeshBuilder::smooth`).
+    pub smooth: bool,
 }
 
 impl<'a> ImportOptions<'a> {
     /// Builds compact meshes (`true`) or the faster default (`false`).
     pub fn with_compact(mut self, compact: bool) -> Self {
         self.compact = compact;
+        self
+    }
+
+    /// Computes vertex normals from the faces where the file has none (`true`).
+    pub fn with_smooth(mut self, smooth: bool) -> Self {
+        self.smooth = smooth;
         self
     }
 
@@ -623,6 +632,9 @@ fn fill(
     let mut builder = MeshBuilder::new().with_tag(options.default_tag);
     if options.compact {
         builder = builder.compact();
+    }
+    if options.smooth {
+        builder = builder.smooth();
     }
     builder.reserve(c.points.len(), 0);
     // The parsed points are consumed, so they are freed before the faces go in.
