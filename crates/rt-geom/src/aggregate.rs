@@ -57,6 +57,9 @@ pub struct Aggregate {
     /// Per solid: true if it is convex and no other solid's surface comes near it
     /// (see [`Aggregate::new`]).
     isolated: Vec<bool>,
+    /// Per solid: true if it is a mesh with vertex normals (under transforms), which
+    /// [`Aggregate::shading_normal`] interpolates.
+    smooth: Vec<bool>,
 }
 
 /// Which solids a query from a [`Departure`] tests.
@@ -121,6 +124,7 @@ impl Aggregate {
                     .all(|(j, other)| j == i || !other.surface_may_meet_ball(centre, radius))
             })
             .collect();
+        let smooth = all.iter().map(|s| smooth_mesh(s).is_some()).collect();
         Self {
             bounded,
             unbounded,
@@ -128,6 +132,7 @@ impl Aggregate {
             bounds,
             escape,
             isolated,
+            smooth,
         }
     }
 
@@ -250,40 +255,32 @@ impl Aggregate {
     /// the side of [`Hit::normal`], so complements and back faces stay consistent.
     /// Meshes inside set operations or groups are shaded flat.
     pub fn shading_normal(&self, hit: &Hit, ray: &Ray) -> DVec3 {
-        if hit.prim == crate::hit::NO_PRIM {
+        let i = hit.solid as usize;
+        if hit.prim == crate::hit::NO_PRIM || !self.smooth.get(i).copied().unwrap_or(false) {
             return hit.normal;
         }
-        let Some(mut solid) = self.solids().nth(hit.solid as usize) else {
+        let Some((mesh, transforms)) = smooth_mesh(self.solid(i)) else {
             return hit.normal;
         };
-        // The transforms between the world and the mesh, outermost first.
-        let mut local = *ray;
-        let mut transforms: [Option<&crate::Transform>; 4] = [None; 4];
-        let mut depth = 0;
-        let mesh = loop {
-            match solid {
-                Solid::Mesh(mesh) => break mesh,
-                Solid::Transformed(boxed) if depth < transforms.len() => {
-                    local = boxed.0.ray_to_object(&local);
-                    transforms[depth] = Some(&boxed.0);
-                    depth += 1;
-                    solid = &boxed.1;
-                }
-                _ => return hit.normal,
-            }
-        };
-        if mesh.vertex_normals().is_none() || hit.prim as usize >= mesh.triangle_count() {
+        if hit.prim as usize >= mesh.triangle_count() {
             return hit.normal;
         }
+        let local = transforms
+            .iter()
+            .flatten()
+            .fold(*ray, |r, t| t.ray_to_object(&r));
         let triangle = crate::mesh::TriangleHit {
             triangle: hit.prim as usize,
             t: hit.t,
             entering: hit.entering,
         };
-        let mut n = mesh.shading_normal(&local, &triangle);
-        for t in transforms[..depth].iter().rev().flatten() {
-            n = t.normal_to_world(n);
-        }
+        let n = transforms
+            .iter()
+            .rev()
+            .flatten()
+            .fold(mesh.shading_normal(&local, &triangle), |n, t| {
+                t.normal_to_world(n)
+            });
         if n.dot(hit.normal) < 0.0 { -n } else { n }
     }
 
@@ -378,6 +375,32 @@ impl Aggregate {
     /// The box around every solid (infinite if any solid is unbounded).
     pub fn bounds(&self) -> Aabb {
         self.bounds
+    }
+}
+
+/// Transforms between a top-level solid and the mesh inside it, outermost first.
+type MeshPath<'a> = [Option<&'a crate::Transform>; 4];
+
+/// The mesh with vertex normals that `solid` is, under at most four transforms, with
+/// those transforms; `None` for anything else.
+fn smooth_mesh(mut solid: &Solid) -> Option<(&crate::Mesh, MeshPath<'_>)> {
+    let mut transforms: MeshPath<'_> = [None; 4];
+    let mut depth = 0;
+    loop {
+        match solid {
+            Solid::Mesh(mesh) => {
+                return mesh
+                    .vertex_normals()
+                    .is_some()
+                    .then_some((&**mesh, transforms));
+            }
+            Solid::Transformed(boxed) if depth < transforms.len() => {
+                transforms[depth] = Some(&boxed.0);
+                depth += 1;
+                solid = &boxed.1;
+            }
+            _ => return None,
+        }
     }
 }
 

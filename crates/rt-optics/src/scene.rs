@@ -245,14 +245,20 @@ impl Scene {
         // A texture scales `matte` and `gloss` (see `Material`), so where they are zero
         // their textures cannot make them otherwise, and the tests below hold.
         if material.opacity > 0.0 && material.matte != Rgb::ZERO {
-            let lit = Hit {
-                normal: shading,
-                ..*hit
+            let smoothed;
+            let lit = if shading == hit.normal {
+                hit
+            } else {
+                smoothed = Hit {
+                    normal: shading,
+                    ..*hit
+                };
+                &smoothed
             };
             colour += material.opacity
                 * material.matte_at(hit)
                 * intensity
-                * self.direct_light(&lit, scratch);
+                * self.direct_light(lit, scratch);
         }
         if material.transparency() <= 0.0 && material.gloss == Rgb::ZERO {
             // Opaque matte: no secondary rays (and no cost for them).
