@@ -254,11 +254,18 @@ impl Aggregate {
     /// [`crate::Mesh::shading_normal`]; else the geometric [`Hit::normal`]. Turned to
     /// the side of [`Hit::normal`], so complements and back faces stay consistent.
     /// Meshes inside set operations or groups are shaded flat.
+    #[inline]
     pub fn shading_normal(&self, hit: &Hit, ray: &Ray) -> DVec3 {
         let i = hit.solid as usize;
         if hit.prim == crate::hit::NO_PRIM || !self.smooth.get(i).copied().unwrap_or(false) {
             return hit.normal;
         }
+        self.interpolated_normal(hit, ray)
+    }
+
+    /// [`Aggregate::shading_normal`] for a hit on a smooth mesh.
+    fn interpolated_normal(&self, hit: &Hit, ray: &Ray) -> DVec3 {
+        let i = hit.solid as usize;
         let Some((mesh, transforms)) = smooth_mesh(self.solid(i)) else {
             return hit.normal;
         };
