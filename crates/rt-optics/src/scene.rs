@@ -38,6 +38,11 @@
 //! normal, the outward one flipped if the ray comes from inside (`d . n > 0`), so that
 //! `cos θi = -d . n_facing >= 0`. The mirror direction does not depend on the sign.
 //!
+//! On a mesh with vertex normals the matte term, the mirror and Snell's law use the
+//! interpolated normal ([`Aggregate::shading_normal`]) in place of `n`; where it would
+//! send the mirror or the refracted ray to the wrong side of the true surface, the
+//! true normal is used for both. Rays always start off the surface by the true normal.
+//!
 //! # Media
 //!
 //! The medium beyond a surface is found, as in the original, by asking which solid
