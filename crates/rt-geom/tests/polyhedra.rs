@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::{Rng, Spec, check_solid, local_ray, transform};
+use common::{Rng, Spec, check_solid, local_ray, rebuilt, transform};
 use proptest::prelude::*;
 use rt_geom::mesh::{Crossings, polyhedra};
 use rt_geom::{Mesh, MeshBuilder, MeshError, SetOp, Shape, Solid, Sphere};
@@ -289,19 +289,6 @@ proptest! {
         let spec = Spec { solid, implicit: &implicit, size: 3f64.sqrt(), thin: false };
         check_solid(&spec, &t, &ray)?;
     }
-}
-
-/// A copy of `mesh` (same points and triangles, faces as triangles) with every point
-/// moved by `map`, traced by its face planes or not.
-fn rebuilt(mesh: &Mesh, map: impl Fn(DVec3) -> DVec3, planes: bool) -> Mesh {
-    let mut b = MeshBuilder::new().with_convex_planes(planes);
-    for (i, &p) in mesh.points().iter().enumerate() {
-        b.add_point(i, map(p)).unwrap();
-    }
-    for t in 0..mesh.triangle_count() {
-        b.add_triangle(mesh.triangle(t)).unwrap();
-    }
-    b.build().unwrap()
 }
 
 /// Small convex meshes are traced by their face planes; the answers are those of the

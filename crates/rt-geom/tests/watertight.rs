@@ -10,8 +10,8 @@
 use rt_geom::mesh::polyhedra;
 mod common;
 
-use common::Rng;
-use rt_geom::{Mesh, MeshBuilder};
+use common::{Rng, rebuilt};
+use rt_geom::Mesh;
 use rt_math::{DVec3, Ray};
 
 /// The total number of rays of this file.
@@ -80,14 +80,7 @@ fn cases() -> Vec<Case> {
     let mut all = Vec::new();
     for case in cases {
         if case.mesh.convex_planes().is_some() {
-            let mut b = MeshBuilder::new().with_convex_planes(false);
-            for (i, &p) in case.mesh.points().iter().enumerate() {
-                b.add_point(i, p).unwrap();
-            }
-            for t in 0..case.mesh.triangle_count() {
-                b.add_triangle(case.mesh.triangle(t)).unwrap();
-            }
-            let mesh = b.build().unwrap();
+            let mesh = rebuilt(&case.mesh, |p| p, false);
             assert!(mesh.convex_planes().is_none());
             all.push(Case {
                 name: format!("{} (BVH)", case.name),

@@ -95,15 +95,15 @@ impl<'a> Renderer<'a> {
         let Some(contrast) = self.image.contrast() else {
             return to_film(self.supersample(x, y, None, scratch));
         };
-        let (xs, ys) = (x.saturating_sub(1)..=x + 1, y.saturating_sub(1)..=y + 1);
-        let mut window = Window::default();
-        for wy in ys.filter(|&v| v < self.image.height) {
-            for wx in xs.clone().filter(|&v| v < self.image.width) {
-                window.add(self.probe(wx, wy, scratch));
-            }
-        }
         let probe = self.probe(x, y, scratch);
-        if window.exceeds(contrast) {
+        let refine = self.needs_refining(x, y, contrast, |wx, wy| {
+            if (wx, wy) == (x, y) {
+                probe
+            } else {
+                self.probe(wx, wy, scratch)
+            }
+        });
+        if refine {
             to_film(self.supersample(x, y, Some(probe), scratch))
         } else {
             to_film(probe)
@@ -152,6 +152,24 @@ impl<'a> Renderer<'a> {
         self.scene.trace(&ray, Rgb::ONE, scratch)
     }
 
+    /// True if the probes of pixel `(x, y)` and its neighbours within the image
+    /// (`probe_at` gives them) exceed Mitchell's contrast `contrast` in some channel.
+    fn needs_refining(
+        &self,
+        x: u32,
+        y: u32,
+        contrast: f64,
+        mut probe_at: impl FnMut(u32, u32) -> Rgb,
+    ) -> bool {
+        let mut window = Window::default();
+        for wy in y.saturating_sub(1)..(y + 2).min(self.image.height) {
+            for wx in x.saturating_sub(1)..(x + 2).min(self.image.width) {
+                window.add(probe_at(wx, wy));
+            }
+        }
+        window.exceeds(contrast)
+    }
+
     /// The probe of pixel `(x, y)`: its sample nearest the centre.
     fn probe(&self, x: u32, y: u32, scratch: &mut Vec<Hit>) -> Rgb {
         let (i, j) = probe_index(self.image.aa.max(1));
@@ -193,14 +211,8 @@ impl<'a> Renderer<'a> {
         for (k, slot) in out.iter_mut().enumerate() {
             let x = tile.x + (k as u32 % tile.width);
             let y = tile.y + (k as u32 / tile.width);
-            let mut window = Window::default();
-            for wy in y.saturating_sub(1)..(y + 2).min(y1) {
-                for wx in x.saturating_sub(1)..(x + 2).min(x1) {
-                    window.add(at(wx, wy));
-                }
-            }
             let probe = at(x, y);
-            *slot = if window.exceeds(contrast) {
+            *slot = if self.needs_refining(x, y, contrast, at) {
                 traced += extra;
                 to_film(self.supersample(x, y, Some(probe), &mut scratch))
             } else {

@@ -1065,18 +1065,22 @@ fn adaptive_supersampling_refines_edges_only() {
 #[test]
 fn vertex_normals_shade_meshes_smoothly() {
     use rt_geom::mesh::polyhedra;
+    // The same points and triangles without the normals.
+    let flat_copy = |m: &rt_geom::Mesh| {
+        let mut b = rt_geom::MeshBuilder::new();
+        for (i, &p) in m.points().iter().enumerate() {
+            b.add_point(i, p).unwrap();
+        }
+        for t in 0..m.triangle_count() {
+            b.add_triangle(m.triangle(t)).unwrap();
+        }
+        b.build().unwrap()
+    };
     let smooth = polyhedra::icosphere(DVec3::ZERO, 1.0, 2)
         .unwrap()
         .build()
         .unwrap();
-    let mut b = rt_geom::MeshBuilder::new();
-    for (i, &p) in smooth.points().iter().enumerate() {
-        b.add_point(i, p).unwrap();
-    }
-    for t in 0..smooth.triangle_count() {
-        b.add_triangle(smooth.triangle(t)).unwrap();
-    }
-    let flat = b.build().unwrap();
+    let flat = flat_copy(&smooth);
     assert!(smooth.vertex_normals().is_some() && flat.vertex_normals().is_none());
     let centre = DVec3::new(0.3, -0.2, -6.0);
     let place = |mesh: rt_geom::Mesh| {
@@ -1145,17 +1149,7 @@ fn vertex_normals_shade_meshes_smoothly() {
             .unwrap()
             .build()
             .unwrap();
-        if normals {
-            return m;
-        }
-        let mut b = rt_geom::MeshBuilder::new();
-        for (i, &p) in m.points().iter().enumerate() {
-            b.add_point(i, p).unwrap();
-        }
-        for t in 0..m.triangle_count() {
-            b.add_triangle(m.triangle(t)).unwrap();
-        }
-        b.build().unwrap()
+        if normals { m } else { flat_copy(&m) }
     };
     let ball = glass(ball(centre, 1.0, 0));
     let smooth = glass(place(mesh_of(true)));

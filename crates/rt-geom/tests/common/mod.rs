@@ -283,3 +283,16 @@ impl Rng {
         center + self.direction() * radius * self.unit().cbrt()
     }
 }
+
+/// A copy of `mesh` (same points and triangles, faces as triangles) with every point
+/// moved by `map`, traced by its face planes or not.
+pub fn rebuilt(mesh: &rt_geom::Mesh, map: impl Fn(DVec3) -> DVec3, planes: bool) -> rt_geom::Mesh {
+    let mut b = rt_geom::MeshBuilder::new().with_convex_planes(planes);
+    for (i, &p) in mesh.points().iter().enumerate() {
+        b.add_point(i, map(p)).unwrap();
+    }
+    for t in 0..mesh.triangle_count() {
+        b.add_triangle(mesh.triangle(t)).unwrap();
+    }
+    b.build().unwrap()
+}
