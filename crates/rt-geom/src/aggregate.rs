@@ -291,6 +291,18 @@ impl Aggregate {
         if n.dot(hit.normal) < 0.0 { -n } else { n }
     }
 
+    /// The texture coordinates at a hit on a mesh with them ([`crate::Mesh::uv_at`]
+    /// at [`Hit::local`]) that is a top-level solid, or such a solid's only content
+    /// under at most four transforms; `None` on any other surface, including meshes
+    /// inside set operations or groups.
+    pub fn surface_uv(&self, hit: &Hit) -> Option<rt_math::DVec2> {
+        if hit.prim == crate::hit::NO_PRIM || hit.solid as usize >= self.len() {
+            return None;
+        }
+        let (mesh, _) = top_mesh(self.solid(hit.solid as usize))?;
+        mesh.uv_at(hit.prim as usize, hit.local)
+    }
+
     /// Which solids a ray from `from` tests.
     ///
     /// A ray that leaves a convex or flat solid for good skips it. A ray that enters
@@ -390,17 +402,18 @@ type MeshPath<'a> = [Option<&'a crate::Transform>; 4];
 
 /// The mesh with vertex normals that `solid` is, under at most four transforms, with
 /// those transforms; `None` for anything else.
-fn smooth_mesh(mut solid: &Solid) -> Option<(&crate::Mesh, MeshPath<'_>)> {
+fn smooth_mesh(solid: &Solid) -> Option<(&crate::Mesh, MeshPath<'_>)> {
+    top_mesh(solid).filter(|(mesh, _)| mesh.vertex_normals().is_some())
+}
+
+/// The mesh that `solid` is, under at most four transforms, with those transforms;
+/// `None` for anything else.
+fn top_mesh(mut solid: &Solid) -> Option<(&crate::Mesh, MeshPath<'_>)> {
     let mut transforms: MeshPath<'_> = [None; 4];
     let mut depth = 0;
     loop {
         match solid {
-            Solid::Mesh(mesh) => {
-                return mesh
-                    .vertex_normals()
-                    .is_some()
-                    .then_some((&**mesh, transforms));
-            }
+            Solid::Mesh(mesh) => return Some((&**mesh, transforms)),
             Solid::Transformed(boxed) if depth < transforms.len() => {
                 transforms[depth] = Some(&boxed.0);
                 depth += 1;

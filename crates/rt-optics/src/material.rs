@@ -3,6 +3,7 @@
 
 use crate::{Rgb, Texture};
 use rt_geom::Hit;
+use rt_math::DVec2;
 
 /// How a surface reflects and transmits light.
 ///
@@ -78,23 +79,34 @@ impl Material {
     }
 
     /// The matte colour at `hit`: `matte`, times the matte texture there if there is
-    /// one.
+    /// one. `mesh_uv` are the hit's texture coordinates on its mesh, if any (see
+    /// [`Texture::colour_at_hit`]); only needed if [`Material::uses_mesh_uvs`].
     #[inline]
-    pub fn matte_at(&self, hit: &Hit) -> Rgb {
+    pub fn matte_at(&self, hit: &Hit, mesh_uv: Option<DVec2>) -> Rgb {
         match &self.matte_texture {
             None => self.matte,
-            Some(texture) => self.matte * texture.colour_at_hit(hit),
+            Some(texture) => self.matte * texture.colour_at_hit(hit, mesh_uv),
         }
     }
 
     /// The gloss colour at `hit`: `gloss`, times the gloss texture there if there is
-    /// one.
+    /// one (`mesh_uv` as for [`Material::matte_at`]).
     #[inline]
-    pub fn gloss_at(&self, hit: &Hit) -> Rgb {
+    pub fn gloss_at(&self, hit: &Hit, mesh_uv: Option<DVec2>) -> Rgb {
         match &self.gloss_texture {
             None => self.gloss,
-            Some(texture) => self.gloss * texture.colour_at_hit(hit),
+            Some(texture) => self.gloss * texture.colour_at_hit(hit, mesh_uv),
         }
+    }
+
+    /// True if a texture of the material is an image mapped by mesh texture
+    /// coordinates ([`Texture::uses_mesh_uvs`]).
+    #[inline]
+    pub fn uses_mesh_uvs(&self) -> bool {
+        [&self.matte_texture, &self.gloss_texture]
+            .into_iter()
+            .flatten()
+            .any(Texture::uses_mesh_uvs)
     }
 
     /// `1 - opacity`.

@@ -57,7 +57,7 @@
 
 use crate::{Camera, Light, Material, Rgb};
 use rt_geom::{Aggregate, Departure, Hit, SurfaceTag, offset_ray_origin};
-use rt_math::{DVec3, Ray};
+use rt_math::{DVec2, DVec3, Ray};
 
 /// Which solids block the light on its way to a surface.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -234,6 +234,17 @@ impl Scene {
         self.material_of(hit.tag)
     }
 
+    /// The texture coordinates of `hit` on its mesh, if `material` has a texture
+    /// that uses them (else no lookup is made).
+    #[inline]
+    fn mesh_uv(&self, material: &Material, hit: &Hit) -> Option<DVec2> {
+        if material.uses_mesh_uvs() {
+            self.geometry.surface_uv(hit)
+        } else {
+            None
+        }
+    }
+
     fn shade(
         &self,
         ray: &Ray,
@@ -261,7 +272,7 @@ impl Scene {
                 &smoothed
             };
             colour += material.opacity
-                * material.matte_at(hit)
+                * material.matte_at(hit, self.mesh_uv(material, hit))
                 * intensity
                 * self.direct_light(lit, scratch);
         }
@@ -357,7 +368,7 @@ impl Scene {
         Bounce {
             reflected,
             reflected_weight: Rgb::splat(transparency * reflectance)
-                + material.opacity * material.gloss_at(hit),
+                + material.opacity * material.gloss_at(hit, self.mesh_uv(material, hit)),
             refracted,
             reflectance,
         }

@@ -151,7 +151,10 @@ fn chess_board_seen_through_the_demos_transforms() {
     let seen = |local: DVec3| {
         let target = placement.point_to_world(local);
         let hit = closest(&solid, &Ray::new(DVec3::ZERO, target)).unwrap();
-        ((hit.local - local).length(), texture.colour_at_hit(&hit))
+        (
+            (hit.local - local).length(),
+            texture.colour_at_hit(&hit, None),
+        )
     };
     for ix in 0..8 {
         for iy in 0..8 {
@@ -270,7 +273,7 @@ fn planar_image_lookup_is_bilinear_and_repeats() {
     let (red, green, blue, white) = (Rgb::X, Rgb::Y, Rgb::Z, Rgb::ONE);
     // One copy spans 2 x 2 units of the xy plane, bottom-left corner at (1, 1).
     let mapping = UvMapping::planar(DVec3::new(1.0, 1.0, 0.0), 2.0 * DVec3::X, 2.0 * DVec3::Y);
-    let uv = mapping.uv(DVec3::new(2.0, 2.5, 7.0));
+    let uv = mapping.uv(DVec3::new(2.0, 2.5, 7.0)).expect("a projection");
     assert!((uv.x - 0.5).abs() < 1e-15 && (uv.y - 0.75).abs() < 1e-15);
     let texture = ImageTexture {
         texels: quad_image(),
@@ -318,7 +321,8 @@ fn spherical_image_lookup_follows_longitude_and_latitude() {
     // Longitude 45° (u = 1/8), latitude 45° N (v = 3/4): the centre of texel (0, 0).
     let uv = texture
         .mapping
-        .uv(center + DVec3::new(0.5, 0.5, 0.5f64.sqrt()));
+        .uv(center + DVec3::new(0.5, 0.5, 0.5f64.sqrt()))
+        .expect("a projection");
     assert!((uv.x - 0.125).abs() < 1e-15 && (uv.y - 0.75).abs() < 1e-15);
     assert!(close(at(DVec3::new(0.5, 0.5, 0.5f64.sqrt())), texel(0, 0)));
     // Longitude 225°, 45° S: texel (2, 1).
@@ -345,7 +349,7 @@ fn spherical_image_lookup_follows_longitude_and_latitude() {
     let hit = closest(&ball, &Ray::new(DVec3::ZERO, aim)).unwrap();
     let expected = texture.colour_at(hit.local);
     assert!(((hit.local - center).length() - 2.0).abs() < 1e-12);
-    assert_eq!(Texture::Image(texture).colour_at_hit(&hit), expected);
+    assert_eq!(Texture::Image(texture).colour_at_hit(&hit, None), expected);
 }
 
 #[test]
@@ -515,4 +519,98 @@ fn untextured_and_uniformly_textured_renders_agree() {
     let b = Renderer::new(&textured, image).render();
     assert!(a.max_component() > 0.0);
     assert_eq!(bits(&a), bits(&b));
+}
+
+/// An image placed by a mesh's texture coordinates shows as a projection does when
+/// the coordinates are that projection at the corners (the planar map is affine, so
+/// interpolation across each triangle reproduces it): a turned, glossy floor of
+/// 8 x 8 quads, rendered once mapped by `uv` and once by the same planar map. Where
+/// a hit has no coordinates (a sphere), the texture reads white.
+#[test]
+fn mesh_coordinates_place_an_image_as_its_projection_does() {
+    let data: Vec<[f32; 3]> = (0..12)
+        .map(|i| [(i % 4) as f32 / 3.0, (i / 4) as f32 / 2.0, 0.5])
+        .collect();
+    let texels = Texels::new(4, 3, data).unwrap();
+    let planar = UvMapping::planar(DVec3::new(0.3, 0.0, 0.2), 1.5 * DVec3::X, -1.1 * DVec3::Z);
+    let n = 8;
+    let mut b = rt_geom::MeshBuilder::new();
+    let at = |i: usize, j: usize| {
+        DVec3::new(
+            -6.0 + 12.0 * i as f64 / n as f64,
+            0.0,
+            2.0 - 14.0 * j as f64 / n as f64,
+        )
+    };
+    for j in 0..=n {
+        for i in 0..=n {
+            b.add_point(j * (n + 1) + i, at(i, j)).unwrap();
+        }
+    }
+    for j in 0..n {
+        for i in 0..n {
+            let k = j * (n + 1) + i;
+            // Counter-clockwise seen from above (+y).
+            let corners = [k, k + 1, k + n + 2, k + n + 1];
+            let uvs = corners.map(|c| planar.uv(at(c % (n + 1), c / (n + 1))).unwrap());
+            b.add_face_with_uvs(&corners, &uvs, None).unwrap();
+        }
+    }
+    let floor = std::sync::Arc::new(b.build().unwrap());
+    let turn = Transform::rotate_about(DVec3::ZERO, DVec3::new(0.2, 1.0, 0.1), 25.0)
+        .unwrap()
+        .then(&Transform::translate(DVec3::new(0.0, -2.0, -6.0)));
+    let ball = Solid::leaf(
+        Shape::Sphere(Sphere::new(DVec3::new(1.0, -1.0, -8.0), 1.0)),
+        1,
+    );
+    let lights = vec![Light::Point {
+        position: DVec3::new(-3.0, 8.0, 2.0),
+        colour: Rgb::splat(120.0),
+    }];
+    let with = |mapping: UvMapping, ball_mapping: Option<UvMapping>| {
+        let image = |mapping| {
+            Texture::Image(ImageTexture {
+                texels: texels.clone(),
+                mapping,
+            })
+        };
+        let floor_material = Material::balanced(Rgb::ONE, Rgb::ONE, 0.3)
+            .with_matte_texture(image(mapping))
+            .with_gloss_texture(image(mapping));
+        let ball_material = Material::balanced(Rgb::new(0.9, 0.4, 0.3), Rgb::ONE, 0.4);
+        let ball_material = match ball_mapping {
+            Some(m) => ball_material.with_matte_texture(image(m)),
+            None => ball_material,
+        };
+        let solids = vec![
+            Solid::Mesh(std::sync::Arc::clone(&floor)).transformed(turn),
+            ball.clone(),
+        ];
+        let mut s = scene(solids, vec![floor_material, ball_material], lights.clone());
+        s.camera = Camera::Zoom { zoom: 0.8 };
+        s
+    };
+    let image = ImageSettings {
+        width: 48,
+        height: 36,
+        aa: 2,
+        adaptive: None,
+    };
+    let by_uv = Renderer::new(&with(UvMapping::Mesh, Some(UvMapping::Mesh)), image).render();
+    let projected = Renderer::new(&with(planar, None), image).render();
+    let scale = projected.max_component();
+    assert!(scale > 0.0);
+    let mut largest = 0.0f32;
+    for (a, b) in by_uv.pixels().iter().zip(projected.pixels()) {
+        for k in 0..3 {
+            largest = largest.max((a[k] - b[k]).abs());
+        }
+    }
+    assert!(largest <= 1e-5 * scale, "differ by {largest} of {scale}");
+    // The image shows: many distinct colours on the floor.
+    let mut distinct: Vec<[u32; 3]> = bits(&by_uv);
+    distinct.sort_unstable();
+    distinct.dedup();
+    assert!(distinct.len() > 200, "{} colours", distinct.len());
 }

@@ -12,7 +12,7 @@ use rt_geom::{
     Aggregate, Cone, Cuboid, Cylinder, Mesh, MeshBuilder, MeshError, Plane, Ring, SetOp, Shape,
     Solid, Sphere, Spheroid, SurfaceTag, Torus, Transform,
 };
-use rt_math::DVec3;
+use rt_math::{DVec2, DVec3};
 use rt_optics::texture::{Checker3d, ChessBoard, ImageTexture, Texels, Texture, UvMapping};
 use rt_optics::{
     Camera, ImageSettings, Light, LookAt, Material, Rgb, Scene, ShadowRule, ThinLens, ToneMap,
@@ -388,11 +388,12 @@ fn texture(def: &Spanned<TextureDef>, base: &Path) -> Result<Texture> {
                 Some(("spherical", _)) => UvMapping::Spherical {
                     center: t.center.map_or(DVec3::ZERO, vec3_plain),
                 },
+                Some(("uv", _)) => UvMapping::Mesh,
                 Some((other, span)) => {
                     return Err(BuildError::new(
                         span,
                         format!("unknown image mapping `{other}`"),
-                        "expected `planar` or `spherical`",
+                        "expected `planar`, `spherical` or `uv`",
                     ));
                 }
             };
@@ -666,6 +667,21 @@ impl<'a> Builder<'a> {
         } else {
             unreachable!("exactly one shape key was checked above")
         };
+        if let (Some(name), Some(own)) = (&node.material, tag) {
+            let textured = placed_mesh_of(&solid);
+            if self.materials[own as usize].uses_mesh_uvs() && !textured.is_some_and(Mesh::has_uvs)
+            {
+                return Err(BuildError::new(
+                    name.span(),
+                    format!(
+                        "material `{}` maps an image by a mesh's texture coordinates (`mapping = \"uv\"`), but this solid is not a mesh that has them",
+                        name.get_ref()
+                    ),
+                    "needs a mesh with texture coordinates",
+                )
+                .with_help("give the mesh texture coordinates (`vt` in an OBJ file, `u` and `v` per vertex in a PLY file, `uvs` inline), or map the image `planar` or `spherical`"));
+            }
+        }
         for step in &node.transform {
             let (transform, new_centre) = self.step(step, centre)?;
             solid = solid.transformed(transform);
@@ -846,6 +862,27 @@ impl<'a> Builder<'a> {
                         .add_point(i, vec3(p))
                         .map_err(|e| mesh_error(p.span(), &e))?;
                 }
+                let uvs: Option<Vec<DVec2>> = match &m.uvs {
+                    Some(uvs) if uvs.get_ref().len() != points.len() => {
+                        return Err(BuildError::new(
+                            uvs.span(),
+                            format!(
+                                "`uvs` gives {} texture coordinates for {} points",
+                                uvs.get_ref().len(),
+                                points.len()
+                            ),
+                            "expected one [u, v] per point, in the order of `points`",
+                        ));
+                    }
+                    Some(uvs) => Some(
+                        uvs.get_ref()
+                            .iter()
+                            .map(|uv| DVec2::from_array(uv.get_ref().0))
+                            .collect(),
+                    ),
+                    None => None,
+                };
+                let mut face_uvs = Vec::new();
                 for face in faces {
                     let mut indices = Vec::with_capacity(face.get_ref().len());
                     for index in face.get_ref() {
@@ -858,15 +895,34 @@ impl<'a> Builder<'a> {
                         })?;
                         indices.push(i);
                     }
-                    builder
-                        .add_face(&indices, None)
-                        .map_err(|e| mesh_error(face.span(), &e))?;
+                    let added = match &uvs {
+                        Some(uvs) => {
+                            // Out-of-range indices are the builder's to report.
+                            face_uvs.clear();
+                            face_uvs.extend(
+                                indices
+                                    .iter()
+                                    .map(|&i| uvs.get(i).copied().unwrap_or_default()),
+                            );
+                            builder.add_face_with_uvs(&indices, &face_uvs, None)
+                        }
+                        None => builder.add_face(&indices, None),
+                    };
+                    added.map_err(|e| mesh_error(face.span(), &e))?;
                 }
                 Ok(Arc::new(
                     builder.build().map_err(|e| mesh_error(def.span(), &e))?,
                 ))
             }
             (Some(file), None, None) => {
+                if let Some(uvs) = &m.uvs {
+                    return Err(BuildError::new(
+                        uvs.span(),
+                        "`uvs` is for meshes written in place",
+                        "beside `file`",
+                    )
+                    .with_help("a mesh file's texture coordinates are read from the file (`vt` in OBJ, `u` and `v` per vertex in PLY)"));
+                }
                 let path = self.base.join(file.get_ref());
                 let key = (path.clone(), tag, own_tag, compact, smooth);
                 if let Some(mesh) = self.meshes.get(&key) {
@@ -1104,6 +1160,18 @@ fn polyhedron(node: &NodeDef) -> Option<(&Spanned<PolyhedronDef>, PolyhedronFn)>
 type PolyhedronFn = fn(DVec3, f64) -> std::result::Result<MeshBuilder, MeshError>;
 
 /// A mesh-building error at the text that caused it.
+/// The mesh `solid` is, under any transforms; `None` for anything else (where a
+/// hit has no mesh texture coordinates, see `Aggregate::surface_uv`).
+fn placed_mesh_of(mut solid: &Solid) -> Option<&Mesh> {
+    loop {
+        match solid {
+            Solid::Mesh(mesh) => return Some(mesh),
+            Solid::Transformed(boxed) => solid = &boxed.1,
+            _ => return None,
+        }
+    }
+}
+
 fn mesh_error(span: Range<usize>, err: &MeshError) -> BuildError {
     BuildError::new(span, format!("invalid mesh: {err}"), "in this mesh")
 }

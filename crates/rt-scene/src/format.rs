@@ -120,7 +120,7 @@ pub(crate) struct TextureDef {
     pub b: Option<Spanned<Colour>>,
     /// Image: the PNG or JPEG file (sRGB), relative to the scene file.
     pub file: Option<Spanned<String>>,
-    /// Image: `planar` (default) or `spherical`.
+    /// Image: `planar` (default), `spherical` or `uv` (the mesh's coordinates).
     pub mapping: Option<Spanned<String>>,
     /// Image, planar: the image's bottom-left corner, and its width and height edges.
     pub origin: Option<Vec3>,
@@ -310,6 +310,8 @@ pub(crate) struct MeshDef {
     pub smooth: Option<bool>,
     pub points: Option<Vec<Spanned<Vec3>>>,
     pub faces: Option<Vec<Spanned<Vec<Spanned<i64>>>>>,
+    /// Inline meshes: texture coordinates `[u, v]`, one per point.
+    pub uvs: Option<Spanned<Vec<Spanned<Vec2>>>>,
 }
 
 /// One transform step: exactly one key.
@@ -355,12 +357,20 @@ pub(crate) enum Ior {
 
 /// Reads exactly three finite numbers from a sequence (TOML allows `inf` and `nan`,
 /// which no point, direction, colour or scale may hold).
-fn three_numbers<'de, A: SeqAccess<'de>>(mut seq: A) -> Result<[f64; 3], A::Error> {
-    let mut out = [0.0; 3];
+fn three_numbers<'de, A: SeqAccess<'de>>(seq: A) -> Result<[f64; 3], A::Error> {
+    finite_numbers(seq, &"three numbers")
+}
+
+/// Reads exactly `N` finite numbers from a sequence; `what` says how many.
+fn finite_numbers<'de, A: SeqAccess<'de>, const N: usize>(
+    mut seq: A,
+    what: &'static &'static str,
+) -> Result<[f64; N], A::Error> {
+    let mut out = [0.0; N];
     for (i, slot) in out.iter_mut().enumerate() {
         let x: f64 = seq
             .next_element()?
-            .ok_or_else(|| de::Error::invalid_length(i, &"three numbers"))?;
+            .ok_or_else(|| de::Error::invalid_length(i, what))?;
         if !x.is_finite() {
             return Err(de::Error::invalid_value(
                 de::Unexpected::Float(x),
@@ -374,9 +384,29 @@ fn three_numbers<'de, A: SeqAccess<'de>>(mut seq: A) -> Result<[f64; 3], A::Erro
         len += 1;
     }
     if len != out.len() {
-        return Err(de::Error::invalid_length(len, &"three numbers"));
+        return Err(de::Error::invalid_length(len, what));
     }
     Ok(out)
+}
+
+/// Two numbers: texture coordinates `[u, v]`.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub(crate) struct Vec2(pub [f64; 2]);
+
+impl<'de> Deserialize<'de> for Vec2 {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = Vec2;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("two numbers [u, v]")
+            }
+            fn visit_seq<A: SeqAccess<'de>>(self, seq: A) -> Result<Vec2, A::Error> {
+                finite_numbers(seq, &"two numbers").map(Vec2)
+            }
+        }
+        d.deserialize_seq(V)
+    }
 }
 
 impl<'de> Deserialize<'de> for Vec3 {

@@ -14,7 +14,7 @@ use flate2::Compression;
 use flate2::write::GzEncoder;
 use miette::NarratableReportHandler;
 use rt_geom::Mesh;
-use rt_math::DVec3;
+use rt_math::{DVec2, DVec3};
 use rt_scene::{
     ErrorKind, ImportOptions, ImportedMaterial, MaterialTags, MeshFormat, SceneError, load_mesh,
     parse_mesh,
@@ -264,6 +264,108 @@ fn obj_normals_are_dropped_unless_each_point_has_exactly_one() {
         .expect("parses")
         .mesh;
     assert_eq!(mesh.vertex_normals(), None);
+}
+
+/// The texture coordinates at each corner of each triangle, by the corner's point,
+/// in the order faces were added.
+fn corner_uvs(mesh: &Mesh) -> Vec<(usize, Vec<(DVec3, DVec2)>)> {
+    let mut out: Vec<(usize, Vec<(DVec3, DVec2)>)> = (0..mesh.triangle_count())
+        .map(|i| {
+            let uvs = mesh.triangle_uvs(i).expect("texture coordinates");
+            let corners = mesh
+                .triangle(i)
+                .into_iter()
+                .map(|p| mesh.points()[p])
+                .zip(uvs);
+            (mesh.triangle_face(i), corners.collect())
+        })
+        .collect();
+    out.sort_by_key(|(face, _)| *face);
+    out
+}
+
+#[test]
+fn obj_texture_coordinates_are_per_corner() {
+    let options = ImportOptions::default();
+    // A quad whose corner 2 is given two different coordinates by the two faces
+    // around it (a seam), and `vt` lines of one, two and three numbers.
+    let obj = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 2 0 0\n\
+               vt 0.25\nvt 0.5 0.75\nvt 1 1 0\nvt 0 1\nvt 0.9 0.1\n\
+               f 1/1 2/2 3/3 4/4\nf 2/5 5/-5 3/-3\n";
+    let mesh = parse_mesh(obj.as_bytes(), "a.obj", None, &options)
+        .expect("parses")
+        .mesh;
+    assert!(mesh.has_uvs());
+    let uv = DVec2::new;
+    let (x, y) = (DVec3::X, DVec3::Y);
+    let expected = vec![
+        (
+            0,
+            vec![
+                (DVec3::ZERO, uv(0.25, 0.0)),
+                (x, uv(0.5, 0.75)),
+                (x + y, uv(1.0, 1.0)),
+            ],
+        ),
+        (
+            0,
+            vec![
+                (DVec3::ZERO, uv(0.25, 0.0)),
+                (x + y, uv(1.0, 1.0)),
+                (y, uv(0.0, 1.0)),
+            ],
+        ),
+        (
+            1,
+            vec![
+                (x, uv(0.9, 0.1)),
+                (2.0 * x, uv(0.25, 0.0)),
+                (x + y, uv(1.0, 1.0)),
+            ],
+        ),
+    ];
+    let mut got = corner_uvs(&mesh);
+    // The two triangles of face 0 in fan order.
+    got.sort_by(|a, b| a.0.cmp(&b.0).then(a.1[1].0.y.total_cmp(&b.1[1].0.y)));
+    assert_eq!(got, expected);
+    // A corner without a `vt`: the mesh has none (and still loads).
+    let some = "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/1 2/1 3\n";
+    let mesh = parse_mesh(some.as_bytes(), "a.obj", None, &options)
+        .expect("parses")
+        .mesh;
+    assert!(!mesh.has_uvs());
+}
+
+#[test]
+fn ply_texture_coordinates_by_any_common_name() {
+    for [u, v] in [
+        ["u", "v"],
+        ["s", "t"],
+        ["texture_u", "texture_v"],
+        ["texture_s", "texture_t"],
+    ] {
+        let ply = format!(
+            "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float {u}\n\
+             property float y\nproperty float z\nproperty float {v}\n\
+             element face 1\nproperty list uchar int vertex_indices\nend_header\n\
+             0 0.1 0 0 0.2\n1 0.3 0 0 0.4\n1 0.5 1 0 0.6\n0 0.7 1 0 0.8\n4 0 1 2 3\n"
+        );
+        let mesh = parse_mesh(ply.as_bytes(), "q.ply", None, &ImportOptions::default())
+            .expect("parses")
+            .mesh;
+        let uv = DVec2::new;
+        let got = corner_uvs(&mesh);
+        let at = |p: DVec3| {
+            got.iter()
+                .flat_map(|(_, c)| c)
+                .find(|(q, _)| *q == p)
+                .map(|(_, uv)| *uv)
+        };
+        assert_eq!(at(DVec3::ZERO), Some(uv(0.1, 0.2)), "{u} {v}");
+        assert_eq!(at(DVec3::X), Some(uv(0.3, 0.4)));
+        assert_eq!(at(DVec3::new(1.0, 1.0, 0.0)), Some(uv(0.5, 0.6)));
+        assert_eq!(at(DVec3::Y), Some(uv(0.7, 0.8)));
+    }
 }
 
 #[test]

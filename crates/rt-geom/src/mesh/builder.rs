@@ -6,7 +6,7 @@ use super::triangle::triangle_normal;
 use super::{Mesh, Parts};
 use crate::SurfaceTag;
 use crate::bvh::BvhKind;
-use rt_math::DVec3;
+use rt_math::{DVec2, DVec3};
 use std::fmt;
 
 /// A face whose area (or, for a polygon, whose smallest fan triangle's area) is below
@@ -78,6 +78,26 @@ pub enum MeshError {
         /// Its point indices.
         points: Vec<usize>,
     },
+    /// A face's texture coordinates do not match its points one for one.
+    UvCount {
+        /// The face.
+        face: usize,
+        /// How many points it has.
+        points: usize,
+        /// How many texture coordinates it was given.
+        uvs: usize,
+    },
+    /// A texture coordinate is NaN or infinite.
+    NonFiniteUv {
+        /// The face.
+        face: usize,
+    },
+    /// Some faces have texture coordinates and this one has none: texture
+    /// coordinates are all or nothing.
+    MissingUvs {
+        /// The first face without them.
+        face: usize,
+    },
     /// A regular polyhedron was asked for with a scale that is not positive and finite.
     InvalidScale {
         /// The scale given.
@@ -129,6 +149,19 @@ impl fmt::Display for MeshError {
             MeshError::NonConvexFace { face, points } => {
                 write!(f, "face {face} (points {points:?}) is not convex")
             }
+            MeshError::UvCount { face, points, uvs } => write!(
+                f,
+                "face {face} has {points} points but {uvs} texture coordinates"
+            ),
+            MeshError::NonFiniteUv { face } => write!(
+                f,
+                "face {face} has a texture coordinate that is not a finite number"
+            ),
+            MeshError::MissingUvs { face } => write!(
+                f,
+                "face {face} has no texture coordinates, but other faces do (texture \
+                 coordinates are all or none)"
+            ),
             MeshError::InvalidScale { scale } => {
                 write!(f, "scale {scale} is not a positive finite number")
             }
@@ -174,6 +207,11 @@ pub struct MeshBuilder {
     /// The face of each triangle; empty while every face is one triangle.
     triangle_faces: Vec<u32>,
     triangle_tags: Vec<Option<SurfaceTag>>,
+    /// Texture coordinates per triangle corner; empty until the first face with
+    /// them (NaN for triangles of faces without).
+    triangle_uvs: Vec<[DVec2; 3]>,
+    /// The first face added without texture coordinates.
+    first_face_without_uvs: Option<usize>,
     face_count: usize,
     tag: SurfaceTag,
     bvh: Option<BvhKind>,
@@ -327,7 +365,43 @@ impl MeshBuilder {
         points: &[usize],
         tag: Option<SurfaceTag>,
     ) -> Result<usize, MeshError> {
+        self.push_face(points, None, tag)
+    }
+
+    /// [`MeshBuilder::add_face`] with texture coordinates, one per point, for image
+    /// textures mapped by the mesh's own coordinates (`(0, 0)` the image's
+    /// bottom-left corner, `(1, 1)` its top-right; see [`Mesh::uv_at`]). They are per
+    /// face corner, so a point may have different ones in the faces around it (at a
+    /// seam of the map). Texture coordinates are all or nothing: if any face has them,
+    /// [`MeshBuilder::build`] requires every face to.
+    pub fn add_face_with_uvs(
+        &mut self,
+        points: &[usize],
+        uvs: &[DVec2],
+        tag: Option<SurfaceTag>,
+    ) -> Result<usize, MeshError> {
+        self.push_face(points, Some(uvs), tag)
+    }
+
+    fn push_face(
+        &mut self,
+        points: &[usize],
+        uvs: Option<&[DVec2]>,
+        tag: Option<SurfaceTag>,
+    ) -> Result<usize, MeshError> {
         let face = self.face_count;
+        if let Some(uvs) = uvs {
+            if uvs.len() != points.len() {
+                return Err(MeshError::UvCount {
+                    face,
+                    points: points.len(),
+                    uvs: uvs.len(),
+                });
+            }
+            if !uvs.iter().all(|uv| uv.is_finite()) {
+                return Err(MeshError::NonFiniteUv { face });
+            }
+        }
         if points.len() < 3 {
             return Err(MeshError::TooFewPoints {
                 face,
@@ -395,13 +469,22 @@ impl MeshBuilder {
                 self.triangle_tags.resize(self.triangles.len() - 1, None);
                 self.triangle_tags.push(tag);
             }
+            if uvs.is_some() || !self.triangle_uvs.is_empty() {
+                self.triangle_uvs
+                    .resize(self.triangles.len() - 1, [DVec2::NAN; 3]);
+                self.triangle_uvs
+                    .push(uvs.map_or([DVec2::NAN; 3], |uv| [uv[0], uv[i], uv[i + 1]]));
+            }
+        }
+        if uvs.is_none() && self.first_face_without_uvs.is_none() {
+            self.first_face_without_uvs = Some(face);
         }
         self.face_count += 1;
         Ok(face)
     }
 
-    /// Builds the mesh and its BVH. Fails if there are no faces, or if only some
-    /// points have normals.
+    /// Builds the mesh and its BVH. Fails if there are no faces, if only some
+    /// points have normals, or if only some faces have texture coordinates.
     pub fn build(self) -> Result<Mesh, MeshError> {
         if self.triangles.is_empty() {
             return Err(MeshError::Empty);
@@ -419,6 +502,13 @@ impl MeshBuilder {
         } else {
             Some(self.normals)
         };
+        let uvs = if self.triangle_uvs.is_empty() {
+            Vec::new()
+        } else if let Some(face) = self.first_face_without_uvs {
+            return Err(MeshError::MissingUvs { face });
+        } else {
+            self.triangle_uvs
+        };
         let tags = if self.triangle_tags.is_empty() {
             None
         } else {
@@ -429,6 +519,7 @@ impl MeshBuilder {
         Ok(Mesh::from_parts(Parts {
             points: self.points,
             normals,
+            uvs,
             triangles: self.triangles,
             faces: self.triangle_faces,
             tags,

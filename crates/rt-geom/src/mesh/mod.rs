@@ -16,7 +16,8 @@
 //! surface tag is reported, and [`Hit::prim`] names the triangle. Interpolated vertex
 //! normals for smooth shading come from [`Mesh::shading_normal`], which
 //! [`crate::Aggregate::shading_normal`] asks for a hit on a mesh that is a top-level
-//! solid.
+//! solid; texture coordinates, given per face corner
+//! ([`MeshBuilder::add_face_with_uvs`]), are interpolated by [`Mesh::uv_at`].
 //!
 //! Scene file (once rt-scene reads meshes; the polyhedra of [`polyhedra`] by name):
 //! ```toml
@@ -37,7 +38,7 @@ use crate::bvh::Bvh;
 use crate::hit::{for_each_of_pair, nearest_of_pair};
 use crate::{Aabb, Hit, SurfaceTag};
 use convex::ConvexPlanes;
-use rt_math::{DVec3, Ray};
+use rt_math::{DVec2, DVec3, Ray};
 use std::fmt;
 use triangle::{WatertightRay, closest_point, triangle_normal};
 
@@ -72,6 +73,9 @@ pub struct TriangleHit {
 pub struct Mesh {
     points: Vec<DVec3>,
     normals: Option<Vec<DVec3>>,
+    /// Per triangle, in BVH order, the texture coordinates of its corners; empty if
+    /// the mesh has none.
+    uvs: Vec<[DVec2; 3]>,
     /// Per triangle, in BVH order: the corner positions (the traversal's hot data, read
     /// front to back; empty for a compact mesh, which reads them through the point
     /// indices, see [`MeshBuilder::compact`]), the point indices, the face it came
@@ -102,6 +106,7 @@ impl fmt::Debug for Mesh {
             .field("faces", &self.face_count)
             .field("triangles", &self.triangles.len())
             .field("vertex_normals", &self.normals.is_some())
+            .field("uvs", &!self.uvs.is_empty())
             .field("closed", &self.closed)
             .field("bvh", &self.bvh)
             .field(
@@ -113,12 +118,13 @@ impl fmt::Debug for Mesh {
 }
 
 /// Meshes are equal if they hold the same points, normals and triangles with the same
-/// tags (the BVH follows from those).
+/// tags and texture coordinates (the BVH follows from those).
 impl PartialEq for Mesh {
     fn eq(&self, other: &Self) -> bool {
         self.points == other.points
             && self.normals == other.normals
             && self.triangles == other.triangles
+            && self.uvs == other.uvs
             && self.faces == other.faces
             && self.tags == other.tags
             && (!self.tags.is_empty() || self.tag == other.tag)
@@ -131,6 +137,8 @@ impl PartialEq for Mesh {
 struct Parts {
     points: Vec<DVec3>,
     normals: Option<Vec<DVec3>>,
+    /// Per triangle, its corners' texture coordinates; empty for none.
+    uvs: Vec<[DVec2; 3]>,
     triangles: Vec<[u32; 3]>,
     faces: Vec<u32>,
     tags: Option<Vec<SurfaceTag>>,
@@ -148,6 +156,7 @@ impl Mesh {
         let Parts {
             points,
             normals,
+            uvs,
             triangles,
             faces,
             tags,
@@ -172,6 +181,11 @@ impl Mesh {
         // With no face map (every face one triangle), the face of a triangle is its
         // input index.
         let tags = tags.map_or_else(Vec::new, |t| order.iter().map(|&i| t[i as usize]).collect());
+        let uvs = if uvs.is_empty() {
+            uvs
+        } else {
+            order.iter().map(|&i| uvs[i as usize]).collect()
+        };
         let faces = if faces.is_empty() {
             order
         } else {
@@ -201,9 +215,10 @@ impl Mesh {
             .max(b.max - b.min)
             .max_element();
         let on_surface = ON_SURFACE * size;
-        // Vertex normals interpolate over the triangle actually hit, which the planes
-        // do not tell apart on a face of several triangles.
-        let convex = if planes && closed && normals.is_none() {
+        // Vertex normals and texture coordinates interpolate over the triangle
+        // actually hit, which the planes do not tell apart on a face of several
+        // triangles.
+        let convex = if planes && closed && normals.is_none() && uvs.is_empty() {
             let corners_of = |i: usize| triangles[i].map(|p| points[p as usize]);
             let tag_of = |i: usize| tags.get(i).copied().unwrap_or(tag);
             ConvexPlanes::of(&points, corners_of, tag_of, triangles.len(), size)
@@ -213,6 +228,7 @@ impl Mesh {
         Mesh {
             points,
             normals,
+            uvs,
             corners,
             triangles,
             faces,
@@ -495,6 +511,7 @@ impl Mesh {
         self.points.capacity() * vec3
             + self.corners.capacity() * 3 * vec3
             + self.normals.as_ref().map_or(0, |n| n.capacity() * vec3)
+            + self.uvs.capacity() * size_of::<[DVec2; 3]>()
             + self.triangles.capacity() * size_of::<[u32; 3]>()
             + self.faces.capacity() * size_of::<u32>()
             + self.tags.capacity() * size_of::<SurfaceTag>()
@@ -528,6 +545,37 @@ impl Mesh {
     /// The unit vertex normals, one per point, if they were given.
     pub fn vertex_normals(&self) -> Option<&[DVec3]> {
         self.normals.as_deref()
+    }
+
+    /// True if the faces were given texture coordinates
+    /// ([`MeshBuilder::add_face_with_uvs`]).
+    pub fn has_uvs(&self) -> bool {
+        !self.uvs.is_empty()
+    }
+
+    /// The texture coordinates of triangle `i`'s corners, in the order of
+    /// [`Mesh::triangle`], if the mesh has them.
+    pub fn triangle_uvs(&self, i: usize) -> Option<[DVec2; 3]> {
+        self.uvs.get(i).copied()
+    }
+
+    /// The texture coordinates at `point` (in the mesh's own space, on or near
+    /// triangle `i`: a hit's [`Hit::local`] with its [`Hit::prim`]), interpolated
+    /// from the triangle's corners by the point's barycentric weights; `None` if the
+    /// mesh has no texture coordinates or there is no triangle `i`. The weights are
+    /// those of the point's projection onto the triangle's plane (Ericson,
+    /// "Real-Time Collision Detection", 2005, 3.4), so no ray is needed.
+    pub fn uv_at(&self, i: usize, point: DVec3) -> Option<DVec2> {
+        let uv = self.uvs.get(i)?;
+        let [a, b, c] = self.corners(i);
+        let (e1, e2, d) = (b - a, c - a, point - a);
+        let (d11, d12, d22) = (e1.dot(e1), e1.dot(e2), e2.dot(e2));
+        let (d1, d2) = (d.dot(e1), d.dot(e2));
+        // Built faces have area, so the determinant is positive.
+        let det = d11 * d22 - d12 * d12;
+        let wb = (d22 * d1 - d12 * d2) / det;
+        let wc = (d11 * d2 - d12 * d1) / det;
+        Some((1.0 - wb - wc) * uv[0] + wb * uv[1] + wc * uv[2])
     }
 
     /// The point indices of triangle `i` (triangles are numbered in BVH order, not in

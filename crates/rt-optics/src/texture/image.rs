@@ -121,6 +121,12 @@ pub enum UvMapping {
         /// The centre of the directions.
         center: DVec3,
     },
+    /// The texture coordinates a mesh gives its faces' corners, interpolated across
+    /// each triangle ([`rt_geom::Mesh::uv_at`]), repeating beyond `0..1` both ways (the
+    /// OBJ convention). Only a hit on a mesh with texture coordinates has them (see
+    /// [`rt_geom::Aggregate::surface_uv`]); elsewhere the texture reads as white, so
+    /// the material's plain colour shows.
+    Mesh,
 }
 
 impl UvMapping {
@@ -136,10 +142,11 @@ impl UvMapping {
         }
     }
 
-    /// The texture coordinates of a point.
+    /// The texture coordinates of a point, for the projections; `None` for
+    /// [`UvMapping::Mesh`], whose coordinates come from the mesh.
     #[inline]
-    pub fn uv(&self, local: DVec3) -> DVec2 {
-        match *self {
+    pub fn uv(&self, local: DVec3) -> Option<DVec2> {
+        Some(match *self {
             UvMapping::Planar {
                 origin,
                 u_axis,
@@ -157,12 +164,13 @@ impl UvMapping {
                 let theta = d.x.hypot(d.y).atan2(d.z);
                 DVec2::new(phi / TAU, 1.0 - theta / PI)
             }
-        }
+            UvMapping::Mesh => return None,
+        })
     }
 
     /// True if the image repeats along `v` (false where `v` ends at poles).
     fn repeats_v(&self) -> bool {
-        matches!(self, UvMapping::Planar { .. })
+        !matches!(self, UvMapping::Spherical { .. })
     }
 }
 
@@ -176,11 +184,22 @@ pub struct ImageTexture {
 }
 
 impl ImageTexture {
-    /// The filtered image colour at a surface point (see [`Texels::bilinear`]).
+    /// The filtered image colour at a surface point (see [`Texels::bilinear`]), by a
+    /// projection; white for [`UvMapping::Mesh`] (see [`ImageTexture::colour_at_uv`]).
     #[inline]
     pub fn colour_at(&self, local: DVec3) -> Rgb {
-        let uv = self.mapping.uv(local);
-        self.texels.bilinear(uv.x, uv.y, self.mapping.repeats_v())
+        self.colour_at_uv(local, None)
+    }
+
+    /// The filtered image colour at a surface point `local` whose mesh gives it the
+    /// texture coordinates `mesh_uv`: those for [`UvMapping::Mesh`] (white where there
+    /// are none), the projection of `local` for the other mappings.
+    #[inline]
+    pub fn colour_at_uv(&self, local: DVec3, mesh_uv: Option<DVec2>) -> Rgb {
+        match self.mapping.uv(local).or(mesh_uv) {
+            Some(uv) => self.texels.bilinear(uv.x, uv.y, self.mapping.repeats_v()),
+            None => Rgb::ONE,
+        }
     }
 }
 
@@ -207,7 +226,7 @@ mod tests {
     #[test]
     fn planar_spans_one_copy_on_its_edges() {
         let m = UvMapping::planar(DVec3::new(1.0, 2.0, 3.0), 4.0 * DVec3::Z, 0.5 * DVec3::X);
-        assert_eq!(m.uv(DVec3::new(1.0, 2.0, 3.0)), DVec2::ZERO);
-        assert_eq!(m.uv(DVec3::new(1.5, 9.0, 7.0)), DVec2::ONE);
+        assert_eq!(m.uv(DVec3::new(1.0, 2.0, 3.0)), Some(DVec2::ZERO));
+        assert_eq!(m.uv(DVec3::new(1.5, 9.0, 7.0)), Some(DVec2::ONE));
     }
 }

@@ -15,7 +15,7 @@ pub use image::{ImageTexture, Texels, UvMapping};
 
 use crate::Rgb;
 use rt_geom::Hit;
-use rt_math::DVec3;
+use rt_math::{DVec2, DVec3};
 
 /// A texture. See the module docs.
 #[derive(Clone, Debug, PartialEq)]
@@ -41,10 +41,28 @@ impl Texture {
         }
     }
 
-    /// The colour at a hit: [`Texture::colour_at`] its leaf-space point and normal.
+    /// The colour at a hit: [`Texture::colour_at`] its leaf-space point and normal,
+    /// or, for an image mapped by mesh coordinates, at `mesh_uv`, the hit's texture
+    /// coordinates on its mesh if it has them ([`rt_geom::Aggregate::surface_uv`]).
     #[inline]
-    pub fn colour_at_hit(&self, hit: &Hit) -> Rgb {
-        self.colour_at(hit.local, hit.local_normal)
+    pub fn colour_at_hit(&self, hit: &Hit, mesh_uv: Option<DVec2>) -> Rgb {
+        match self {
+            Texture::Image(t) => t.colour_at_uv(hit.local, mesh_uv),
+            _ => self.colour_at(hit.local, hit.local_normal),
+        }
+    }
+
+    /// True if the texture is an image mapped by a mesh's texture coordinates
+    /// ([`UvMapping::Mesh`]), so [`Texture::colour_at_hit`] needs them.
+    #[inline]
+    pub fn uses_mesh_uvs(&self) -> bool {
+        matches!(
+            self,
+            Texture::Image(ImageTexture {
+                mapping: UvMapping::Mesh,
+                ..
+            })
+        )
     }
 }
 

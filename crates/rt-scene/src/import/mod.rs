@@ -33,7 +33,7 @@ mod ply;
 
 use crate::SceneError;
 use rt_geom::{Mesh, MeshBuilder, MeshError, SurfaceTag};
-use rt_math::DVec3;
+use rt_math::{DVec2, DVec3};
 use rt_optics::Rgb;
 use std::fmt;
 use std::io::Read;
@@ -453,6 +453,9 @@ pub(crate) struct Collected<'a> {
     points: Vec<DVec3>,
     /// One per point, zero where a point has none; `None` if the file has none.
     normals: Option<Vec<DVec3>>,
+    /// Texture coordinates, one per face corner (parallel to `corners`), if every
+    /// corner has them.
+    uvs: Option<Vec<DVec2>>,
     /// The faces' point indices, one face after another.
     corners: Corners,
     /// Per face, where its corners end in `corners`.
@@ -663,15 +666,26 @@ fn fill(
         face_points.clear();
         face_points.extend((start..end).map(|k| c.corners.get(k)));
         let points = &face_points[..];
+        let uvs = c.uvs.as_ref().and_then(|uvs| uvs.get(start..end));
         start = end;
-        let err = match builder.add_face(points, tag) {
+        let added = match uvs {
+            Some(uvs) => builder.add_face_with_uvs(points, uvs, tag),
+            None => builder.add_face(points, tag),
+        };
+        let err = match added {
             Ok(_) => continue,
             Err(MeshError::DegenerateFace { .. }) if options.skip_degenerate_faces => {
                 skipped += 1;
                 continue;
             }
             Err(MeshError::NonConvexFace { .. }) => {
-                match fan(&mut builder, points, tag, options.skip_degenerate_faces) {
+                match fan(
+                    &mut builder,
+                    points,
+                    uvs,
+                    tag,
+                    options.skip_degenerate_faces,
+                ) {
                     Ok(()) => continue,
                     Err(MeshError::TooLarge) => return Err(too_large()),
                     // A fan triangle of points already checked can only lack area.
@@ -767,11 +781,17 @@ fn fill(
 fn fan(
     builder: &mut MeshBuilder,
     points: &[usize],
+    uvs: Option<&[DVec2]>,
     tag: Option<SurfaceTag>,
     skip_degenerate: bool,
 ) -> Result<(), MeshError> {
     for k in 1..points.len() - 1 {
-        match builder.add_face(&[points[0], points[k], points[k + 1]], tag) {
+        let triangle = [points[0], points[k], points[k + 1]];
+        let added = match uvs {
+            Some(uv) => builder.add_face_with_uvs(&triangle, &[uv[0], uv[k], uv[k + 1]], tag),
+            None => builder.add_face(&triangle, tag),
+        };
+        match added {
             Ok(_) => {}
             Err(MeshError::DegenerateFace { .. }) if skip_degenerate => {}
             Err(e) => return Err(e),

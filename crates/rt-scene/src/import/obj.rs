@@ -11,9 +11,11 @@
 //! tobj on the same files.
 //!
 //! Read: `v x y z [w] [r g b]` (a homogeneous `w` divides; vertex colours are
+//! skipped), `vt u [v [w]]` (texture coordinates; `v` defaults to 0, `w` is
 //! skipped), `vn`, `f` with corners `v`, `v/vt`, `v//vn` or `v/vt/vn` (numbered from 1;
-//! negative numbers count back from the latest), `usemtl`, `mtllib`. Skipped: `vt`
-//! (only the syntax of its indices in `f` is checked), `o`, `g`, `s`, and the other
+//! negative numbers count back from the latest), `usemtl`, `mtllib`. A mesh gets
+//! texture coordinates if every face corner names one (they are per corner, so a
+//! seam needs no split points); otherwise they are read past. Skipped: `o`, `g`, `s`, and the other
 //! statements of the OBJ specification (free-form curves and surfaces, lines, points,
 //! display and rendering attributes). Any other statement is an error: a mistyped `v`
 //! skipped in silence would shift every later vertex number. `#` starts a comment
@@ -30,7 +32,7 @@ use super::{
 };
 use crate::SceneError;
 use rt_geom::SurfaceTag;
-use rt_math::DVec3;
+use rt_math::{DVec2, DVec3};
 use rt_optics::Rgb;
 use std::collections::HashMap;
 use std::ops::Range;
@@ -40,13 +42,15 @@ const TEXT_HELP: &str = "OBJ files are text; save this one as UTF-8 (or ASCII)";
 const MTL_TEXT_HELP: &str = "MTL files are text; save this one as UTF-8 (or ASCII)";
 const CORNER_HELP: &str = "a face corner is `v`, `v/vt`, `v//vn` or `v/vt/vn`, each a \
                            number from 1 or a negative number counting back";
+/// A face corner without a texture coordinate, in [`Obj::corner_texcoords`].
+const NO_TEXCOORD: u32 = u32::MAX;
+
 const NUMBERING_HELP: &str =
     "OBJ numbers vertices from 1 in file order; negative numbers count back from the latest";
 
 /// Statements of the OBJ specification that say nothing about a polygon mesh's
 /// shape, skipped without a word.
 const SKIPPED: &[&str] = &[
-    "vt",
     "vp",
     "o",
     "g",
@@ -128,9 +132,11 @@ fn read(text: &str, file: &Source, options: &ImportOptions) -> Result<Pending, P
         .iter()
         .map(|f| f.material.and_then(|m| tags[m]))
         .collect();
+    let uvs = corner_uvs(&obj.faces, &obj.corner_texcoords, &obj.texcoords, &sites)?;
     let collected = Collected {
         points: obj.points,
         normals,
+        uvs,
         corners: obj.corners,
         faces,
         face_tags,
@@ -155,9 +161,13 @@ struct Obj<'t> {
     points: Vec<DVec3>,
     /// The `vn` lines, zero where a normal is zero.
     normals: Vec<DVec3>,
-    texcoords: usize,
+    /// The `vt` lines' `(u, v)`.
+    texcoords: Vec<DVec2>,
     corners: Corners,
     corner_normals: Vec<Option<usize>>,
+    /// Per corner, its texture coordinate or [`NO_TEXCOORD`]; empty until the first
+    /// corner that has one, and shorter than `corners` if the last have none.
+    corner_texcoords: Vec<u32>,
     faces: Vec<Face>,
     /// The byte offset of each face's `f`.
     face_starts: Vec<usize>,
@@ -188,11 +198,20 @@ fn parse(text: &str) -> Result<Obj<'_>, Problem> {
                 obj.normals.push(DVec3::from_array(n));
             }
             "f" => {
-                let counts = [obj.points.len(), obj.texcoords, obj.normals.len()];
+                let counts = [obj.points.len(), obj.texcoords.len(), obj.normals.len()];
                 for (a, w) in ws {
-                    let (point, normal) = corner(w, a, counts)?;
+                    let (point, texcoord, normal) = corner(w, a, counts)?;
                     obj.corners.push(point);
                     obj.corner_normals.push(normal);
+                    if let Some(k) = texcoord {
+                        // Kept from the first corner that has one (the corners
+                        // before marked as without), so files without pay nothing.
+                        let before = obj.corners.len() - 1;
+                        obj.corner_texcoords.resize(before, NO_TEXCOORD);
+                        // Beyond u32 is out of range for any file that fits in memory.
+                        obj.corner_texcoords
+                            .push(u32::try_from(k).unwrap_or(NO_TEXCOORD - 1));
+                    }
                 }
                 obj.faces.push(Face {
                     end: obj.corners.len(),
@@ -200,7 +219,22 @@ fn parse(text: &str) -> Result<Obj<'_>, Problem> {
                 });
                 obj.face_starts.push(kw_at);
             }
-            "vt" => obj.texcoords += 1,
+            "vt" => {
+                let (n, spans) = numbers::<3>(
+                    ws,
+                    kw.clone(),
+                    "a texture coordinate",
+                    "u, and optionally v and w",
+                )?;
+                if spans.is_empty() {
+                    return Err(Problem::at(
+                        kw,
+                        "a texture coordinate needs at least 1 number, this one has none",
+                        "expected u, and optionally v and w",
+                    ));
+                }
+                obj.texcoords.push(DVec2::new(n[0], n[1]));
+            }
             "usemtl" => {
                 let Some((name, _)) = rest(line, at, kw.end) else {
                     return Err(Problem::at(kw, "`usemtl` needs a material name", "no name"));
@@ -354,9 +388,13 @@ fn too_few(kw: Range<usize>, spans: &[Range<usize>], what: &str, expected: &str)
     )
 }
 
-/// One face corner, `v`, `v/vt`, `v//vn` or `v/vt/vn`: the point and the normal
-/// (0-based). `counts` are the vertices, texture coordinates and normals so far.
-fn corner(word: &str, at: usize, counts: [usize; 3]) -> Result<(usize, Option<usize>), Problem> {
+/// One face corner, `v`, `v/vt`, `v//vn` or `v/vt/vn`: the point, the texture
+/// coordinate and the normal (0-based). `counts` are the vertices, texture coordinates and normals so far.
+fn corner(
+    word: &str,
+    at: usize,
+    counts: [usize; 3],
+) -> Result<(usize, Option<usize>, Option<usize>), Problem> {
     let whole = span_of(at, word);
     let mut parts = word.split('/');
     let v = parts.next().unwrap_or("");
@@ -382,7 +420,7 @@ fn corner(word: &str, at: usize, counts: [usize; 3]) -> Result<(usize, Option<us
     };
     let point = reference(v, part_span(0, v), counts[0], "vertex")?;
     let vt_offset = v.len() + 1;
-    match (vt, vn) {
+    let texcoord = match (vt, vn) {
         (Some(""), None) => {
             return Err(Problem::at(
                 whole,
@@ -394,16 +432,14 @@ fn corner(word: &str, at: usize, counts: [usize; 3]) -> Result<(usize, Option<us
             )
             .with_help(CORNER_HELP));
         }
-        (Some(vt), _) if !vt.is_empty() => {
-            reference(
-                vt,
-                part_span(vt_offset, vt),
-                counts[1],
-                "texture coordinate",
-            )?;
-        }
-        _ => {}
-    }
+        (Some(vt), _) if !vt.is_empty() => Some(reference(
+            vt,
+            part_span(vt_offset, vt),
+            counts[1],
+            "texture coordinate",
+        )?),
+        _ => None,
+    };
     let normal = match (vt, vn) {
         (Some(vt), Some(vn)) => {
             let offset = vt_offset + vt.len() + 1;
@@ -411,7 +447,7 @@ fn corner(word: &str, at: usize, counts: [usize; 3]) -> Result<(usize, Option<us
         }
         _ => None,
     };
-    Ok((point, normal))
+    Ok((point, texcoord, normal))
 }
 
 /// A vertex, texture coordinate or normal number as a face gives it, 0-based;
@@ -531,6 +567,53 @@ fn point_normals(
         start = f.end;
     }
     Ok(usable.then_some(per_point))
+}
+
+/// The texture coordinates of every face corner, in order, if every corner names
+/// one; checks every one named is in the file.
+fn corner_uvs(
+    faces: &[Face],
+    corner_texcoords: &[u32],
+    texcoords: &[DVec2],
+    sites: &FaceSites<'_>,
+) -> Result<Option<Vec<DVec2>>, Problem> {
+    let mut start = 0;
+    let mut complete = !corner_texcoords.is_empty();
+    for (face, f) in faces.iter().enumerate() {
+        for k in start..f.end {
+            match corner_texcoords.get(k) {
+                None | Some(&NO_TEXCOORD) => complete = false,
+                Some(&t) if t as usize >= texcoords.len() => {
+                    return Err(sites
+                        .problem(
+                            face,
+                            f.end - start,
+                            Some(k - start),
+                            format!(
+                                "face uses texture coordinate {}, but the file has only {} \
+                                 texture coordinate{}",
+                                u64::from(t) + 1,
+                                texcoords.len(),
+                                if texcoords.len() == 1 { "" } else { "s" }
+                            ),
+                            "no such texture coordinate".to_owned(),
+                        )
+                        .with_help(
+                            "OBJ numbers texture coordinates (`vt` lines) from 1 in file order; \
+                             negative numbers count back from the latest",
+                        ));
+                }
+                Some(_) => {}
+            }
+        }
+        start = f.end;
+    }
+    Ok(complete.then(|| {
+        corner_texcoords
+            .iter()
+            .map(|&t| texcoords[t as usize])
+            .collect()
+    }))
 }
 
 /// Reads the material libraries, in order; the first definition of a name wins.

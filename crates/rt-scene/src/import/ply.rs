@@ -12,7 +12,9 @@
 //! parser against ply-rs-bw on the same files.
 //!
 //! Read: the `vertex` element's `x`, `y`, `z` (any numeric type) and, if all three are
-//! there, `nx`, `ny`, `nz`; the `face` element's list `vertex_indices` (or
+//! there, `nx`, `ny`, `nz`, and texture coordinates `u`, `v` (or `s`, `t`,
+//! `texture_u`, `texture_v`, `texture_s`, `texture_t`; the first pair found); the
+//! `face` element's list `vertex_indices` (or
 //! `vertex_index`) of integers of any width. Every other element and property is
 //! checked against its declared type and skipped. Elements may come in any order;
 //! elements and vertices are numbered from 0, as PLY does.
@@ -25,7 +27,7 @@ use super::{
     corner_end, fill, into_text, lines, not_utf8, shorten, span_of, words,
 };
 use crate::SceneError;
-use rt_math::DVec3;
+use rt_math::{DVec2, DVec3};
 use std::ops::Range;
 
 const TEXT_HELP: &str = "an ASCII PLY file is text; its data holds numbers only";
@@ -505,9 +507,20 @@ struct Layout {
     vertex: usize,
     xyz: [usize; 3],
     normal: Option<[usize; 3]>,
+    /// The texture coordinates' properties.
+    uv: Option<[usize; 2]>,
     face: usize,
     list: usize,
 }
+
+/// The pairs of vertex properties that PLY writers use for texture coordinates, in
+/// the order they are looked for.
+const UV_NAMES: [[&str; 2]; 4] = [
+    ["u", "v"],
+    ["s", "t"],
+    ["texture_u", "texture_v"],
+    ["texture_s", "texture_t"],
+];
 
 fn layout(header: &Header) -> Result<Layout, Problem> {
     for e in &header.elements {
@@ -586,6 +599,25 @@ fn layout(header: &Header) -> Result<Layout, Problem> {
             .with_help("vertex normals are the three properties nx, ny and nz, or none"));
         }
     };
+    let mut uv = None;
+    for [a, b] in UV_NAMES {
+        match [coordinate(a)?, coordinate(b)?] {
+            [Some(i), Some(j)] => {
+                uv = Some([i, j]);
+                break;
+            }
+            [None, None] => {}
+            [found, _] => {
+                let (has, missing) = if found.is_some() { (a, b) } else { (b, a) };
+                return Err(Problem::at(
+                    v.span.clone(),
+                    format!("the vertex element has the property `{has}` but not `{missing}`"),
+                    "incomplete texture coordinates",
+                )
+                .with_help("texture coordinates are two properties: u and v, s and t, texture_u and texture_v, or texture_s and texture_t"));
+            }
+        }
+    }
     let f = &header.elements[face];
     let Some(list) = f
         .properties
@@ -624,6 +656,7 @@ fn layout(header: &Header) -> Result<Layout, Problem> {
         vertex,
         xyz,
         normal,
+        uv,
         face,
         list,
     })
@@ -954,6 +987,8 @@ impl Data for Binary<'_> {
 struct Read {
     points: Vec<DVec3>,
     normals: Option<Vec<DVec3>>,
+    /// Per vertex, its texture coordinates, if the vertices have them.
+    uvs: Option<Vec<DVec2>>,
     corners: Corners,
     faces: Vec<u32>,
     /// Where each face's list starts.
@@ -977,6 +1012,7 @@ fn read_body(
     let mut read = Read {
         points: Vec::with_capacity(vertices),
         normals: layout.normal.map(|_| Vec::with_capacity(vertices)),
+        uvs: layout.uv.map(|_| Vec::with_capacity(vertices)),
         corners: Corners::with_capacity(faces.saturating_mul(3).min(room)),
         faces: Vec::with_capacity(faces),
         starts: Vec::with_capacity(faces),
@@ -989,6 +1025,7 @@ fn read_body(
             data.start(e, index)?;
             let mut xyz = [0.0; 3];
             let mut n = [0.0; 3];
+            let mut uv = [0.0; 2];
             for (pi, p) in e.properties.iter().enumerate() {
                 match p.kind {
                     Kind::Scalar(ty) => {
@@ -1000,7 +1037,8 @@ fn read_body(
                         let normal_axis = layout
                             .normal
                             .and_then(|ns| ns.iter().position(|&i| i == pi));
-                        if axis.is_none() && normal_axis.is_none() {
+                        let uv_axis = layout.uv.and_then(|uv| uv.iter().position(|&i| i == pi));
+                        if axis.is_none() && normal_axis.is_none() && uv_axis.is_none() {
                             continue;
                         }
                         let x = value.as_f64();
@@ -1019,6 +1057,9 @@ fn read_body(
                         }
                         if let Some(a) = normal_axis {
                             n[a] = x;
+                        }
+                        if let Some(a) = uv_axis {
+                            uv[a] = x;
                         }
                     }
                     Kind::List { count, item } => {
@@ -1077,6 +1118,9 @@ fn read_body(
                 if let Some(normals) = &mut read.normals {
                     normals.push(DVec3::from_array(n));
                 }
+                if let Some(uvs) = &mut read.uvs {
+                    uvs.push(DVec2::from_array(uv));
+                }
             }
         }
     }
@@ -1101,9 +1145,18 @@ fn finish(
     match &mut sites {
         FaceSites::Text { starts, .. } | FaceSites::Binary { starts, .. } => *starts = read.starts,
     }
+    // Per corner, as the builder takes them; an index out of range is the builder's
+    // to report.
+    let uvs = read.uvs.map(|uvs| {
+        read.corners
+            .iter()
+            .map(|p| uvs.get(p).copied().unwrap_or_default())
+            .collect()
+    });
     let collected = Collected {
         points: read.points,
         normals: read.normals,
+        uvs,
         corners: read.corners,
         faces: read.faces,
         face_tags: Vec::new(),
