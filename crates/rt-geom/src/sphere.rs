@@ -37,13 +37,23 @@ impl Sphere {
         let f = ray.origin - self.center;
         let a = ray.dir.length_squared();
         let b_half = -f.dot(ray.dir);
+        let (f2, r2) = (f.length_squared(), self.radius * self.radius);
+        // A line that clearly misses is rejected without the division: the textbook
+        // discriminant `b^2 / 4 - a c` equals the precise one below in exact
+        // arithmetic and errs by a few ulps of its terms, so below minus a millionth
+        // of them it is negative however it is computed. (Most shadow rays miss most
+        // spheres.)
+        let textbook = b_half * b_half - a * (f2 - r2);
+        if textbook < -1e-6 * (b_half * b_half + a * (f2 + r2)) {
+            return None;
+        }
         // f + (b_half / a) d is the vector from the centre to the closest approach.
         let l = f + (b_half / a) * ray.dir;
         let disc = a * (self.radius * self.radius - l.length_squared());
         if !(disc >= 0.0) {
             return None;
         }
-        let c = f.length_squared() - self.radius * self.radius;
+        let c = f2 - r2;
         let q = b_half + b_half.signum() * disc.sqrt();
         if q == 0.0 {
             // The ray starts at the centre of a degenerate (zero) sphere.
@@ -164,5 +174,32 @@ mod tests {
         let (t0, _) = s.crossings(&ray).unwrap();
         let p = ray.at(t0);
         assert!(((p - s.center).length() - 1.0).abs() < 1e-9);
+    }
+
+    /// The quick reject never drops a line the precise discriminant keeps: lines
+    /// passing within a hair of the surface, from near and far (where the textbook
+    /// discriminant cancels worst), with long and short directions.
+    #[test]
+    fn the_quick_reject_keeps_every_near_tangent_line() {
+        let s = Sphere::new(DVec3::new(3.0, -2.0, 7.0), 0.5);
+        for distance in [1.0, 1e3, 1e6, 1e8] {
+            for scale in [1e-3, 1.0, 1e4] {
+                for offset in [-1e-7, -1e-10, 0.0] {
+                    // Closest approach at `radius (1 + offset)` from the centre.
+                    let miss_by = s.radius * (1.0 + offset);
+                    let origin = s.center + DVec3::new(-distance, miss_by, 0.0);
+                    let ray = Ray::new(origin, scale * DVec3::X);
+                    assert!(
+                        s.crossings(&ray).is_some(),
+                        "distance {distance} scale {scale} offset {offset}"
+                    );
+                }
+                let far = Ray::new(
+                    s.center + DVec3::new(-distance, s.radius * 1.5, 0.0),
+                    scale * DVec3::X,
+                );
+                assert_eq!(s.crossings(&far), None);
+            }
+        }
     }
 }

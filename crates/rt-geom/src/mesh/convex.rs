@@ -59,6 +59,19 @@ impl FacePlane {
     }
 }
 
+/// Where a line enters and leaves a convex mesh, and through which triangles.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Span {
+    /// The parameter where the line enters (may lie behind the origin).
+    pub enter: f64,
+    /// The parameter where it leaves.
+    pub leave: f64,
+    /// The triangle it enters through.
+    pub enter_triangle: u32,
+    /// The triangle it leaves through.
+    pub leave_triangle: u32,
+}
+
 impl ConvexPlanes {
     /// The planes of the mesh whose triangles (in the mesh's numbering) have the given
     /// corners and tags, or `None` if it is not convex, has degenerate triangles, or
@@ -123,6 +136,15 @@ impl ConvexPlanes {
     /// dividing by zero).
     #[inline(always)]
     pub(super) fn span(&self, ray: &Ray) -> Option<(f64, f64)> {
+        self.span_with_faces(ray).map(|s| (s.enter, s.leave))
+    }
+
+    /// [`ConvexPlanes::span`] with the triangles the line enters and leaves through:
+    /// for each end, that of the first plane (in order) that gives it, so that at an
+    /// edge or a vertex, where several planes give the same parameter bit for bit, the
+    /// ray gets one crossing there.
+    #[inline(always)]
+    pub(super) fn span_with_faces(&self, ray: &Ray) -> Option<Span> {
         // The bounding ball, without a division: with `f` from the centre to the
         // origin, the line misses if the origin is outside and the closest approach
         // `|f|² - (f·d)² / d²` is beyond the radius.
@@ -132,8 +154,13 @@ impl ConvexPlanes {
         if outside > 0.0 && fd * fd < outside * ray.dir.length_squared() {
             return None;
         }
-        let mut enter = f64::NEG_INFINITY;
-        let mut leave = f64::INFINITY;
+        let first = self.planes.first()?.triangle;
+        let mut span = Span {
+            enter: f64::NEG_INFINITY,
+            leave: f64::INFINITY,
+            enter_triangle: first,
+            leave_triangle: first,
+        };
         for p in &self.planes {
             let (along, gap) = p.facing(ray);
             if along == 0.0 {
@@ -142,37 +169,34 @@ impl ConvexPlanes {
                 }
                 continue;
             }
-            // `max` and `min` of selected values, not branches: which way a plane
-            // faces the ray is a coin toss the branch predictor loses.
+            // Selects, not branches: which way a plane faces the ray is a coin toss
+            // the branch predictor loses. Strict comparisons keep the first plane of
+            // equal parameters.
             let t = gap / along;
             let (t_in, t_out) = if along < 0.0 {
                 (t, f64::INFINITY)
             } else {
                 (f64::NEG_INFINITY, t)
             };
-            enter = enter.max(t_in);
-            leave = leave.min(t_out);
+            let (later_in, earlier_out) = (t_in > span.enter, t_out < span.leave);
+            span.enter = if later_in { t_in } else { span.enter };
+            span.enter_triangle = if later_in {
+                p.triangle
+            } else {
+                span.enter_triangle
+            };
+            span.leave = if earlier_out { t_out } else { span.leave };
+            span.leave_triangle = if earlier_out {
+                p.triangle
+            } else {
+                span.leave_triangle
+            };
             // Most lines that miss are found out after a few planes.
-            if enter > leave {
+            if span.enter > span.leave {
                 return None;
             }
         }
-        (enter <= leave).then_some((enter, leave))
-    }
-
-    /// The triangle a crossing found by [`ConvexPlanes::span`] at `t` goes through:
-    /// that of the first plane facing the right way with that parameter (at an edge
-    /// or a vertex several planes give the same one; the first wins, so the ray gets
-    /// one crossing there). The same arithmetic gives the same `t` bit for bit.
-    #[inline]
-    pub(super) fn triangle_at(&self, ray: &Ray, t: f64, entering: bool) -> u32 {
-        self.planes
-            .iter()
-            .find(|p| {
-                let (along, gap) = p.facing(ray);
-                along != 0.0 && (along < 0.0) == entering && gap / along == t
-            })
-            .map_or(self.planes[0].triangle, |p| p.triangle)
+        (span.enter <= span.leave).then_some(span)
     }
 
     /// True if `point` is inside the solid or within `tol` of every plane it lies

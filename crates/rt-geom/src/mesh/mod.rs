@@ -269,9 +269,15 @@ impl Mesh {
     /// where, without the surface record.
     pub fn closest_triangle(&self, ray: &Ray, t_min: f64, t_max: f64) -> Option<TriangleHit> {
         if let Some(convex) = &self.convex {
-            let (t, entering) = nearest_of_pair(convex.span(ray)?, |t| *t, t_min, t_max)?;
+            let span = convex.span_with_faces(ray)?;
+            let (t, entering) = nearest_of_pair((span.enter, span.leave), |t| *t, t_min, t_max)?;
+            let triangle = if entering {
+                span.enter_triangle
+            } else {
+                span.leave_triangle
+            };
             return Some(TriangleHit {
-                triangle: convex.triangle_at(ray, t, entering) as usize,
+                triangle: triangle as usize,
                 t,
                 entering,
             });
@@ -355,17 +361,22 @@ impl Mesh {
             // A line that only touches the solid (an edge or a vertex) enters and
             // leaves at once: a graze, which reports nothing, as below.
             if let Some(span) = convex
-                .span(ray)
-                .filter(|(enter, leave)| leave - enter > SAME_T * leave.abs().max(1.0))
+                .span_with_faces(ray)
+                .filter(|s| s.leave - s.enter > SAME_T * s.leave.abs().max(1.0))
             {
                 for_each_of_pair(
-                    span,
+                    (span.enter, span.leave),
                     |t| *t,
                     t_min,
                     t_max,
                     |t, entering| {
+                        let triangle = if entering {
+                            span.enter_triangle
+                        } else {
+                            span.leave_triangle
+                        };
                         let hit = TriangleHit {
-                            triangle: convex.triangle_at(ray, t, entering) as usize,
+                            triangle: triangle as usize,
                             t,
                             entering,
                         };
