@@ -9,7 +9,7 @@
 //! ```
 
 use crate::{Aabb, Hit, SurfaceTag};
-use rt_math::{DVec3, Ray, solve_quartic};
+use rt_math::{DVec3, Ray, solve_quartic_in};
 
 /// The solid torus `f(p) <= 0`, with
 /// `f(p) = (|p|^2 + R^2 - S^2)^2 - 4 R^2 (x^2 + y^2)` (`R` = `major`, `S` = `minor`):
@@ -108,9 +108,10 @@ impl Torus {
     /// 2. With `a = d . d`, `b = 2 o' . d`, `c = |o'|^2 + R^2 - S^2`, substituting the
     ///    line into `f` gives (Hanrahan, "Ray Tracing Algebraic Surfaces", SIGGRAPH
     ///    1983; Cychosz, "Intersecting a Ray with an Elliptical Torus", Graphics Gems
-    ///    II, 1991) `a^2 s^4 + 2ab s^3 + (b^2 + 2ac - 4R^2 (d_x^2 + d_y^2)) s^2
-    ///    + (2bc - 8R^2 (o_x d_x + o_y d_y)) s + c^2 - 4R^2 (o_x^2 + o_y^2)`,
-    ///    solved by [`solve_quartic`].
+    ///    II, 1991) `a^2 s^4 + 2ab s^3 + (b^2 + 2ac - 4R^2 (d_x^2 + d_y^2)) s^2 +
+    ///    (2bc - 8R^2 (o_x d_x + o_y d_y)) s + c^2 - 4R^2 (o_x^2 + o_y^2)`, solved by
+    ///    [`solve_quartic_in`] within the sphere's chord and the slab (Yuksel's
+    ///    windowed search: the roots outside are never looked for).
     /// 3. Each root `s` is classified by the cosine between `d` and `grad f` there:
     ///    within rounding noise of zero ([`TANGENT_ULPS`]) it is a tangent; otherwise
     ///    it is polished ([`Torus::polish`]) and it enters where `grad f . d < 0`
@@ -160,12 +161,17 @@ impl Torus {
             2.0 * o.dot(d),
             o2 + r2 - self.minor * self.minor,
         );
-        let roots = solve_quartic(
+        // Every crossing lies in [lo, hi]: the solver looks only there (padded, so
+        // that rounding cannot put a root of the surface just outside).
+        let pad = 1e-9 * bound;
+        let roots = solve_quartic_in(
             a * a,
             2.0 * a * b,
             b * b + 2.0 * a * c - 4.0 * r2 * (d.x * d.x + d.y * d.y),
             2.0 * b * c - 8.0 * r2 * (o.x * d.x + o.y * d.y),
             c * c - 4.0 * r2 * (o.x * o.x + o.y * o.y),
+            lo - pad,
+            hi + pad,
         );
 
         let tangent_cosine =

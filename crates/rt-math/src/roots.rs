@@ -199,21 +199,73 @@ pub fn solve_quartic(a: f64, b: f64, c: f64, d: f64, e: f64) -> Roots {
     solve([e, d, c, b, a], 4)
 }
 
+/// The distinct real roots of `a*x^3 + b*x^2 + c*x + d = 0` in `[lo, hi]`,
+/// ascending: [`solve_cubic`]'s roots there, found without the work for the others.
+/// Empty if `lo > hi` or either is NaN. See [`solve_quartic_in`].
+pub fn solve_cubic_in(a: f64, b: f64, c: f64, d: f64, lo: f64, hi: f64) -> Roots {
+    solve_in([d, c, b, a, 0.0], 3, lo, hi)
+}
+
+/// The distinct real roots of `a*x^4 + b*x^3 + c*x^2 + d*x + e = 0` in `[lo, hi]`,
+/// ascending: [`solve_quartic`]'s roots there (to within the solvers' accuracy, not
+/// bit for bit), found without the work for the others. Empty if `lo > hi` or either
+/// is NaN.
+///
+/// Yuksel's method restricted to the window, as his paper proposes for ray
+/// intersections: only the critical points inside `(lo, hi)` are found (those of the
+/// derivative likewise), the outer intervals end at `lo` and `hi` instead of at
+/// Cauchy's bound, and intervals outside are never searched. So the Newton steps of
+/// an outer interval start at most `hi - lo` from their root instead of at the bound,
+/// which for a ray's polynomial can be a hundred times further. A double root at a
+/// critical point strictly inside the window is found by the zero test as usual; a
+/// root exactly at `lo` or `hi` only if `p` vanishes there exactly, so a window
+/// should be padded beyond the roots it must catch.
+pub fn solve_quartic_in(a: f64, b: f64, c: f64, d: f64, e: f64, lo: f64, hi: f64) -> Roots {
+    solve_in([e, d, c, b, a], 4, lo, hi)
+}
+
+/// [`solve`] restricted to the window `[lo, hi]`.
+#[inline]
+fn solve_in(coeffs: [f64; 5], degree: usize, lo: f64, hi: f64) -> Roots {
+    if !(lo <= hi) {
+        return Roots::EMPTY;
+    }
+    if in_range(&coeffs, degree) && lo.is_finite() && hi.is_finite() {
+        match degree {
+            3 => cubic_core_in(&[coeffs[0], coeffs[1], coeffs[2], coeffs[3]], lo, hi),
+            _ => quartic_core_in(&coeffs, lo, hi),
+        }
+    } else {
+        // Rare inputs: solve everywhere, keep the window.
+        let all = solve(coeffs, degree);
+        let mut out = Roots::EMPTY;
+        for x in all.iter().filter(|x| (lo..=hi).contains(x)) {
+            out.push(x);
+        }
+        out
+    }
+}
+
+/// True if the coefficients need neither scaling nor a degree drop (see SAFE_MIN).
+#[inline]
+fn in_range(coeffs: &[f64; 5], degree: usize) -> bool {
+    let lead = coeffs[degree].abs();
+    let limit = DOMINANCE * lead;
+    // Non-short-circuit `&`: a few independent compares and one branch.
+    coeffs[..degree]
+        .iter()
+        .fold((SAFE_MIN..=SAFE_MAX).contains(&lead), |ok, x| {
+            ok & (x.abs() <= limit)
+        })
+}
+
 /// Solves `sum_{i <= degree} coeffs[i] x^i = 0` (ascending coefficients).
 #[inline]
 fn solve(coeffs: [f64; 5], degree: usize) -> Roots {
     // The common case goes straight to the solver (see SAFE_MIN): scaling could only
     // change terms that underflow, far below the rounding error of the others. NaNs
     // and infinities fail the tests and take the general path.
-    let lead = coeffs[degree].abs();
-    let limit = DOMINANCE * lead;
-    // Non-short-circuit `&`: a few independent compares and one branch.
-    let in_range = coeffs[..degree]
-        .iter()
-        .fold((SAFE_MIN..=SAFE_MAX).contains(&lead), |ok, x| {
-            ok & (x.abs() <= limit)
-        });
-    if in_range {
+    if in_range(&coeffs, degree) {
         solve_exact_degree(&coeffs, degree)
     } else {
         solve_general(coeffs, degree)
@@ -388,14 +440,39 @@ fn quadratic_core(c: f64, b: f64, a: f64) -> Roots {
 #[inline]
 fn cubic_core(c: &[f64; 4]) -> Roots {
     let critical = quadratic_core(c[1], 2.0 * c[2], 3.0 * c[3]);
-    monotone_pieces(c, critical.as_slice())
+    monotone_pieces(c, critical.as_slice(), None)
+}
+
+/// [`cubic_core`]'s roots in `[lo, hi]` (finite, `lo <= hi`).
+#[inline]
+fn cubic_core_in(c: &[f64; 4], lo: f64, hi: f64) -> Roots {
+    let critical = quadratic_core(c[1], 2.0 * c[2], 3.0 * c[3]);
+    monotone_pieces(c, &inside(&critical, lo, hi), Some((lo, hi)))
+}
+
+/// [`quartic_core`]'s roots in `[lo, hi]` (finite, `lo <= hi`).
+#[inline]
+fn quartic_core_in(c: &[f64; 5], lo: f64, hi: f64) -> Roots {
+    let critical = cubic_core_in(&[c[1], 2.0 * c[2], 3.0 * c[3], 4.0 * c[4]], lo, hi);
+    monotone_pieces(c, &inside(&critical, lo, hi), Some((lo, hi)))
+}
+
+/// The values strictly inside `(lo, hi)`, in order.
+#[inline(always)]
+fn inside(values: &Roots, lo: f64, hi: f64) -> Roots {
+    let mut out = Roots::EMPTY;
+    for x in values.iter().filter(|&x| lo < x && x < hi) {
+        out.vals[out.len] = x;
+        out.len += 1;
+    }
+    out
 }
 
 /// Roots of the quartic with ascending coefficients `c`, `c[4] != 0`, all finite.
 #[inline]
 fn quartic_core(c: &[f64; 5]) -> Roots {
     let critical = cubic_core(&[c[1], 2.0 * c[2], 3.0 * c[3], 4.0 * c[4]]);
-    monotone_pieces(c, critical.as_slice())
+    monotone_pieces(c, critical.as_slice(), None)
 }
 
 /// `(p(x), p'(x))` by Horner's rule.
@@ -461,26 +538,42 @@ impl End {
 /// `N - 2`), finds the one root in each monotonic interval whose ends differ in sign,
 /// and reports critical points that pass the zero test as double roots.
 #[inline(always)]
-fn monotone_pieces<const N: usize>(c: &[f64; N], critical: &[f64]) -> Roots {
+fn monotone_pieces<const N: usize>(
+    c: &[f64; N],
+    critical: &[f64],
+    window: Option<(f64, f64)>,
+) -> Roots {
     let n = N - 1;
     let lead = c[n];
-    let inv_lead = 1.0 / lead.abs();
-    let mut bound = c[..n]
-        .iter()
-        .fold(1.0f64, |r, x| r.max(1.0 + x.abs() * inv_lead))
-        .min(f64::MAX);
-    // Critical points lie within the roots' hull, hence within the bound; keep the
-    // ordering safe if rounding says otherwise.
-    for &x in critical {
-        bound = bound.max(2.0 * x.abs());
-    }
-    let sign_right = lead.signum();
-    let sign_left = if n % 2 == 1 { -sign_right } else { sign_right };
     let zero_test = ZERO_TEST * n as f64 * UNIT_ROUNDOFF;
-
-    // The interval ends: -R, the critical points, R.
     let k = critical.len().min(3);
-    let mut ends = [End::bound(-bound, sign_left); 5];
+    // The outer ends: Cauchy's bound -R and R, where p has the signs of its leading
+    // term, or the window's ends (inside which the caller keeps the critical points),
+    // where p is evaluated.
+    let (left, right) = match window {
+        None => {
+            let inv_lead = 1.0 / lead.abs();
+            let mut bound = c[..n]
+                .iter()
+                .fold(1.0f64, |r, x| r.max(1.0 + x.abs() * inv_lead))
+                .min(f64::MAX);
+            // Critical points lie within the roots' hull, hence within the bound;
+            // keep the ordering safe if rounding says otherwise.
+            for &x in critical {
+                bound = bound.max(2.0 * x.abs());
+            }
+            let sign_right = lead.signum();
+            let sign_left = if n % 2 == 1 { -sign_right } else { sign_right };
+            (End::bound(-bound, sign_left), End::bound(bound, sign_right))
+        }
+        Some((lo, hi)) => (
+            End::bound(lo, horner_with_derivative(c, lo).0),
+            End::bound(hi, horner_with_derivative(c, hi).0),
+        ),
+    };
+
+    // The interval ends: the left end, the critical points, the right end.
+    let mut ends = [left; 5];
     for (end, &x) in ends[1..=k].iter_mut().zip(critical) {
         let (p, half_curvature, sixth_third) = horner_taylor(c, x);
         let is_zero = p.abs() <= zero_test * horner_abs(c, x.abs());
@@ -493,7 +586,7 @@ fn monotone_pieces<const N: usize>(c: &[f64; N], critical: &[f64]) -> Roots {
             is_bound: false,
         };
     }
-    ends[k + 1] = End::bound(bound, sign_right);
+    ends[k + 1] = right;
 
     // A bracket for each interval with a sign change.
     let mut brackets = [Bracket::DONE; 4];
@@ -501,7 +594,7 @@ fn monotone_pieces<const N: usize>(c: &[f64; N], critical: &[f64]) -> Roots {
     let mut count = 0;
     for j in 0..=k {
         if ends[j].value * ends[j + 1].value < 0.0 {
-            brackets[count] = Bracket::new(c, ends[j], ends[j + 1]);
+            brackets[count] = Bracket::new(c, ends[j], ends[j + 1], window.is_none());
             has_root[j] = true;
             count += 1;
         }
@@ -510,6 +603,10 @@ fn monotone_pieces<const N: usize>(c: &[f64; N], critical: &[f64]) -> Roots {
 
     // Assemble in ascending order: the root of interval j lies between ends j, j + 1.
     let mut out = Roots::EMPTY;
+    // A window's end where p vanishes exactly is a root (no sign change shows it).
+    if window.is_some() && left.value == 0.0 {
+        out.push(left.x);
+    }
     let mut next = 0;
     // |p| at the critical point last pushed as a double root, if it is `ends[j]`.
     let mut last_zero_residual = f64::INFINITY;
@@ -533,6 +630,9 @@ fn monotone_pieces<const N: usize>(c: &[f64; N], critical: &[f64]) -> Roots {
                 last_zero_residual = end.residual;
             }
         }
+    }
+    if window.is_some() && right.value == 0.0 && right.x > left.x {
+        out.push(right.x);
     }
     out
 }
@@ -609,9 +709,11 @@ impl Bracket {
     /// [`Bracket::monotone_cubic`]; otherwise without a critical end the guess is the
     /// roots' centroid `-a_{n-1} / (n a_n)`.
     #[inline(always)]
-    fn new(c: &[f64], lo: End, hi: End) -> Bracket {
+    /// `whole_line`: the ends are Cauchy's bounds, so a cubic without critical points
+    /// may start from its inflection (not so for a window, which may hold less).
+    fn new(c: &[f64], lo: End, hi: End, whole_line: bool) -> Bracket {
         let n = c.len() - 1;
-        if n == 3 && lo.is_bound && hi.is_bound {
+        if whole_line && n == 3 && lo.is_bound && hi.is_bound {
             if let Some(bracket) = Bracket::monotone_cubic(c) {
                 return bracket;
             }

@@ -26,7 +26,9 @@ use std::fmt::Debug;
 
 use proptest::prelude::*;
 use proptest::test_runner::{TestCaseError, TestRunner};
-use rt_math::{Roots, solve_cubic, solve_quadratic, solve_quartic};
+use rt_math::{
+    Roots, solve_cubic, solve_cubic_in, solve_quadratic, solve_quartic, solve_quartic_in,
+};
 
 /// Relative tolerance: a root `x` matches `r` when `|x - r| <= TOL * max(1, |r|)`.
 const TOL: f64 = 1e-8;
@@ -580,4 +582,110 @@ fn quartic_of_two_complex_pairs() {
             check(&solve(&expand(lead, &[], &pairs)), &[])
         },
     );
+}
+
+// ---------------------------------------------------------------------------------
+// Windows: the roots in `[lo, hi]` only.
+
+/// Solves the cubic or quartic `c` in `[lo, hi]`.
+fn solve_in(c: &[f64], lo: f64, hi: f64) -> Roots {
+    match *c {
+        [c0, c1, c2, c3] => solve_cubic_in(c3, c2, c1, c0, lo, hi),
+        [c0, c1, c2, c3, c4] => solve_quartic_in(c4, c3, c2, c1, c0, lo, hi),
+        _ => panic!("degree {} is not 3 or 4", c.len() as isize - 1),
+    }
+}
+
+/// A window's end chosen by `t`: anywhere in `[-120, 120]` at a relative gap of at
+/// least 1e-6 from every root (a root at an end is a question of rounding).
+fn window_end(t: f64, roots: &[f64]) -> f64 {
+    let x = -120.0 + 240.0 * t;
+    if roots.iter().all(|&r| gap(x, r) >= 1e-6) {
+        x
+    } else {
+        x + 1e-3 * x.abs().max(1.0)
+    }
+}
+
+/// Simple roots (some double), with or without a complex pair, in random windows:
+/// exactly the true roots inside the window are found, to the usual accuracy.
+fn roots_in_windows(degree: usize) {
+    let strategy = (
+        lead(),
+        units(degree),
+        any::<bool>(),
+        0.0f64..1.0,
+        0.0f64..1.0,
+        0.0f64..1.0,
+    );
+    property(
+        &format!("windowed roots of degree {degree}"),
+        strategy,
+        |(lead, units, double, p, a, b)| {
+            let mut roots = place_all(&[], &units, 1e-3);
+            if double {
+                // The first root twice: a tangent, found at a critical point.
+                roots[1] = roots[0];
+            }
+            let (real, complex) = if degree == 4 && p < 0.3 {
+                // Two real roots and a complex pair.
+                (&roots[..2], vec![complex_pair(200.0 * p - 30.0, 0.5)])
+            } else {
+                (&roots[..], Vec::new())
+            };
+            let c = expand(lead, real, &complex);
+            let (lo, hi) = {
+                let (x, y) = (window_end(a, real), window_end(b, real));
+                (x.min(y), x.max(y))
+            };
+            let inside: Vec<f64> = real
+                .iter()
+                .copied()
+                .filter(|r| (lo..=hi).contains(r))
+                .collect();
+            let found = solve_in(&c, lo, hi);
+            if found.iter().any(|x| !(lo..=hi).contains(&x)) {
+                return Err(format!("{found:?} outside [{lo}, {hi}]"));
+            }
+            check(&found, &inside).map_err(|e| format!("window [{lo}, {hi}], {c:?}: {e}"))
+        },
+    );
+}
+
+#[test]
+fn windowed_roots_of_cubics() {
+    roots_in_windows(3);
+}
+
+#[test]
+fn windowed_roots_of_quartics() {
+    roots_in_windows(4);
+}
+
+#[test]
+fn windows_agree_with_the_whole_line() {
+    // (x - 1)^2 (x - 3) (x + 2): the double root inside, the others in or out.
+    let c = expand(1.0, &[1.0, 1.0, 3.0, -2.0], &[]);
+    let whole = solve(&c);
+    assert_eq!(whole.len(), 3);
+    let w = solve_in(&c, 0.0, 2.0);
+    assert_eq!(w.len(), 1);
+    assert!((w[0] - 1.0).abs() < 1e-7, "{w:?}");
+    let w = solve_in(&c, -5.0, 5.0);
+    assert_eq!(w.len(), 3);
+    for (x, y) in w.iter().zip(whole.iter()) {
+        assert!((x - y).abs() < 1e-12, "{w:?} vs {whole:?}");
+    }
+    // Exactly at the ends: found because p vanishes there exactly.
+    let w = solve_in(&c, -2.0, 3.0);
+    assert_eq!(w.len(), 3, "{w:?}");
+    // Empty, reversed, NaN and infinite windows; non-finite coefficients.
+    assert!(solve_in(&c, 1.5, 2.5).is_empty());
+    assert!(solve_in(&c, 2.0, 0.0).is_empty());
+    assert!(solve_in(&c, f64::NAN, 2.0).is_empty());
+    assert_eq!(solve_in(&c, f64::NEG_INFINITY, f64::INFINITY).len(), 3);
+    assert!(solve_quartic_in(1.0, f64::NAN, 0.0, 0.0, -1.0, -2.0, 2.0).is_empty());
+    // A degree drop takes the general path and still keeps the window.
+    let w = solve_quartic_in(0.0, 1.0, -6.0, 11.0, -6.0, 1.5, 3.5);
+    assert_eq!(w.len(), 2, "{w:?}");
 }
