@@ -57,9 +57,19 @@ pub struct Aggregate {
     /// Per solid: true if it is convex and no other solid's surface comes near it
     /// (see [`Aggregate::new`]).
     isolated: Vec<bool>,
-    /// Per solid: true if it is a mesh with vertex normals (under transforms), which
+    /// Per solid: the meshes in its tree, in [`Hit::mesh`] order, with their
+    /// placements (empty for most solids).
+    meshes: Vec<Box<[PlacedMesh]>>,
+    /// Per solid: true if a mesh in it has vertex normals, which
     /// [`Aggregate::shading_normal`] interpolates.
     smooth: Vec<bool>,
+}
+
+/// A mesh in a solid's tree, and the map from its own space to the world.
+#[derive(Debug)]
+struct PlacedMesh {
+    mesh: std::sync::Arc<crate::Mesh>,
+    to_world: Option<crate::Transform>,
 }
 
 /// Which solids a query from a [`Departure`] tests.
@@ -124,7 +134,23 @@ impl Aggregate {
                     .all(|(j, other)| j == i || !other.surface_may_meet_ball(centre, radius))
             })
             .collect();
-        let smooth = all.iter().map(|s| smooth_mesh(s).is_some()).collect();
+        let meshes: Vec<Box<[PlacedMesh]>> = all
+            .iter()
+            .map(|s| {
+                let mut placed = Vec::new();
+                s.for_each_mesh(&mut |mesh, to_world| {
+                    placed.push(PlacedMesh {
+                        mesh: std::sync::Arc::clone(mesh),
+                        to_world,
+                    });
+                });
+                placed.into_boxed_slice()
+            })
+            .collect();
+        let smooth = meshes
+            .iter()
+            .map(|m| m.iter().any(|p| p.mesh.vertex_normals().is_some()))
+            .collect();
         Self {
             bounded,
             unbounded,
@@ -132,6 +158,7 @@ impl Aggregate {
             bounds,
             escape,
             isolated,
+            meshes,
             smooth,
         }
     }
@@ -248,59 +275,49 @@ impl Aggregate {
                 .any(|(i, s)| crosses(offset + i, s))
     }
 
-    /// The normal to shade `hit` with (found along `ray`): the interpolated vertex
-    /// normal where the hit is on a mesh with vertex normals that is a top-level solid
-    /// (or a top-level solid's only content, under transforms), see
-    /// [`crate::Mesh::shading_normal`]; else the geometric [`Hit::normal`]. Turned to
-    /// the side of [`Hit::normal`], so complements and back faces stay consistent.
-    /// Meshes inside set operations or groups are shaded flat.
+    /// The normal to shade `hit` with: the vertex normal interpolated at the hit
+    /// ([`crate::Mesh::normal_at`] at [`Hit::local`]) where the hit is on a mesh with
+    /// vertex normals, anywhere in a solid's tree (set operations, groups and
+    /// transforms included), carried to world space by the mesh's placement; else the
+    /// geometric [`Hit::normal`]. Turned to the side of [`Hit::normal`], so
+    /// complements, differences and back faces stay consistent.
     #[inline]
-    pub fn shading_normal(&self, hit: &Hit, ray: &Ray) -> DVec3 {
+    pub fn shading_normal(&self, hit: &Hit) -> DVec3 {
         let i = hit.solid as usize;
         if hit.prim == crate::hit::NO_PRIM || !self.smooth.get(i).copied().unwrap_or(false) {
             return hit.normal;
         }
-        self.interpolated_normal(hit, ray)
+        self.interpolated_normal(hit).unwrap_or(hit.normal)
     }
 
-    /// [`Aggregate::shading_normal`] for a hit on a smooth mesh.
-    fn interpolated_normal(&self, hit: &Hit, ray: &Ray) -> DVec3 {
-        let i = hit.solid as usize;
-        let Some((mesh, transforms)) = smooth_mesh(self.solid(i)) else {
-            return hit.normal;
-        };
-        if hit.prim as usize >= mesh.triangle_count() {
-            return hit.normal;
+    /// [`Aggregate::shading_normal`] for a hit on a smooth solid.
+    fn interpolated_normal(&self, hit: &Hit) -> Option<DVec3> {
+        let placed = self.placed_mesh(hit)?;
+        if hit.prim as usize >= placed.mesh.triangle_count() {
+            return None;
         }
-        let local = transforms
-            .iter()
-            .flatten()
-            .fold(*ray, |r, t| t.ray_to_object(&r));
-        let triangle = crate::mesh::TriangleHit {
-            triangle: hit.prim as usize,
-            t: hit.t,
-            entering: hit.entering,
+        let local = placed.mesh.normal_at(hit.prim as usize, hit.local)?;
+        let n = match &placed.to_world {
+            Some(t) => t.normal_to_world(local),
+            None => local,
         };
-        let n = transforms
-            .iter()
-            .rev()
-            .flatten()
-            .fold(mesh.shading_normal(&local, &triangle), |n, t| {
-                t.normal_to_world(n)
-            });
-        if n.dot(hit.normal) < 0.0 { -n } else { n }
+        Some(if n.dot(hit.normal) < 0.0 { -n } else { n })
     }
 
     /// The texture coordinates at a hit on a mesh with them ([`crate::Mesh::uv_at`]
-    /// at [`Hit::local`]) that is a top-level solid, or such a solid's only content
-    /// under at most four transforms; `None` on any other surface, including meshes
-    /// inside set operations or groups.
+    /// at [`Hit::local`]), anywhere in a solid's tree; `None` on any other surface.
     pub fn surface_uv(&self, hit: &Hit) -> Option<rt_math::DVec2> {
-        if hit.prim == crate::hit::NO_PRIM || hit.solid as usize >= self.len() {
+        if hit.prim == crate::hit::NO_PRIM {
             return None;
         }
-        let (mesh, _) = top_mesh(self.solid(hit.solid as usize))?;
-        mesh.uv_at(hit.prim as usize, hit.local)
+        self.placed_mesh(hit)?
+            .mesh
+            .uv_at(hit.prim as usize, hit.local)
+    }
+
+    /// The mesh a hit is on, by [`Hit::solid`] and [`Hit::mesh`].
+    fn placed_mesh(&self, hit: &Hit) -> Option<&PlacedMesh> {
+        self.meshes.get(hit.solid as usize)?.get(hit.mesh as usize)
     }
 
     /// Which solids a ray from `from` tests.
@@ -394,33 +411,6 @@ impl Aggregate {
     /// The box around every solid (infinite if any solid is unbounded).
     pub fn bounds(&self) -> Aabb {
         self.bounds
-    }
-}
-
-/// Transforms between a top-level solid and the mesh inside it, outermost first.
-type MeshPath<'a> = [Option<&'a crate::Transform>; 4];
-
-/// The mesh with vertex normals that `solid` is, under at most four transforms, with
-/// those transforms; `None` for anything else.
-fn smooth_mesh(solid: &Solid) -> Option<(&crate::Mesh, MeshPath<'_>)> {
-    top_mesh(solid).filter(|(mesh, _)| mesh.vertex_normals().is_some())
-}
-
-/// The mesh that `solid` is, under at most four transforms, with those transforms;
-/// `None` for anything else.
-fn top_mesh(mut solid: &Solid) -> Option<(&crate::Mesh, MeshPath<'_>)> {
-    let mut transforms: MeshPath<'_> = [None; 4];
-    let mut depth = 0;
-    loop {
-        match solid {
-            Solid::Mesh(mesh) => return Some((&**mesh, transforms)),
-            Solid::Transformed(boxed) if depth < transforms.len() => {
-                transforms[depth] = Some(&boxed.0);
-                depth += 1;
-                solid = &boxed.1;
-            }
-            _ => return None,
-        }
     }
 }
 

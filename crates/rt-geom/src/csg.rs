@@ -58,6 +58,9 @@ pub struct Csg {
     /// [`Aabb::hit_by`] never misses a crossing the operand's own test finds.
     a_box: Aabb,
     b_box: Aabb,
+    /// The meshes in `a` and in both operands (see [`Hit::mesh`]).
+    a_meshes: u32,
+    meshes: u32,
 }
 
 /// The relative padding of the operand boxes.
@@ -87,6 +90,8 @@ impl Csg {
             SetOp::Difference => a.bounds(),
         };
         let (a_box, b_box) = (padded(a.bounds()), padded(b.bounds()));
+        let a_meshes = a.mesh_count();
+        let meshes = a_meshes.saturating_add(b.mesh_count());
         Self {
             op,
             a,
@@ -94,6 +99,8 @@ impl Csg {
             bounds,
             a_box,
             b_box,
+            a_meshes,
+            meshes,
         }
     }
 
@@ -105,6 +112,11 @@ impl Csg {
     /// The operands.
     pub fn operands(&self) -> (&Solid, &Solid) {
         (&self.a, &self.b)
+    }
+
+    /// The number of meshes in both operands' trees.
+    pub fn mesh_count(&self) -> u32 {
+        self.meshes
     }
 
     /// A bounding box of the result.
@@ -215,6 +227,10 @@ impl Csg {
                 j - 1
             };
             let mut hit = out[pick];
+            if pick >= mid && hit.prim != crate::NO_PRIM {
+                // The second operand's meshes come after the first's.
+                hit.mesh += self.a_meshes;
+            }
             if self.op == SetOp::Difference && pick >= mid {
                 // The second operand's surface bounds the result from its far side
                 // (as in its complement, the local normal turns with the world one).

@@ -34,6 +34,14 @@ pub struct Hit {
     /// [`NO_PRIM`] on other surfaces. With [`Hit::solid`] it finds the vertex normals
     /// for smooth shading ([`crate::Aggregate::shading_normal`]).
     pub prim: u32,
+    /// On a mesh hit, which mesh of its top-level solid it is on: the mesh's number
+    /// among the meshes of the solid's tree, counted depth first, the first operand
+    /// or member before the next (0 for a solid that is a mesh, and on other
+    /// surfaces). Set operations and groups add the counts of the meshes before the
+    /// operand or member the hit comes from; [`crate::Aggregate`] keeps the meshes of
+    /// each solid in that order, with their placements, so that smooth shading and
+    /// texture coordinates work inside set operations and groups too.
+    pub mesh: u32,
     /// The crossing point in the leaf solid's own coordinates: where the leaf's shape
     /// (or mesh) computed it, before any [`crate::Transform`] above it. Textures are
     /// evaluated here, so a pattern moves, turns and scales with its solid.
@@ -58,6 +66,7 @@ impl Hit {
             tag,
             solid: NO_SOLID,
             prim: NO_PRIM,
+            mesh: 0,
             local: point,
             local_normal: normal,
         }

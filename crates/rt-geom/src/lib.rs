@@ -48,7 +48,7 @@ pub use mesh::{Mesh, MeshBuilder, MeshError};
 pub use plane::Plane;
 pub use ring::Ring;
 pub use shape::Shape;
-pub use solid::{Escape, Solid};
+pub use solid::{Escape, Group, Solid};
 pub use sphere::Sphere;
 pub use spheroid::Spheroid;
 pub use torus::Torus;

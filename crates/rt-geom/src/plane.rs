@@ -71,6 +71,7 @@ impl Plane {
                 tag,
                 solid: crate::hit::NO_SOLID,
                 prim: crate::hit::NO_PRIM,
+                mesh: 0,
                 local: point,
                 local_normal: self.normal,
             }

@@ -77,6 +77,7 @@ impl Ring {
                 tag,
                 solid: crate::hit::NO_SOLID,
                 prim: crate::hit::NO_PRIM,
+                mesh: 0,
                 local: point,
                 local_normal: normal,
             }

@@ -40,7 +40,7 @@ pub enum Solid {
     /// Solids kept together without a set operation: every member's surfaces count,
     /// inner faces too (the original program's union). The only way to combine
     /// zero-thickness shapes, which set operators treat as empty.
-    Group(Box<[Solid]>),
+    Group(Box<Group>),
     /// A triangle mesh, shared: placing one mesh many times (each copy inside a
     /// [`Solid::Transformed`]) keeps one copy of its triangles and one BVH.
     Mesh(std::sync::Arc<crate::mesh::Mesh>),
@@ -70,7 +70,59 @@ impl Solid {
 
     /// The members kept together, every surface counting (see [`Solid::Group`]).
     pub fn group(members: Vec<Solid>) -> Self {
-        Solid::Group(members.into_boxed_slice())
+        Solid::Group(Box::new(Group::new(members)))
+    }
+
+    /// The number of meshes in the solid's tree (see [`Hit::mesh`]).
+    pub fn mesh_count(&self) -> u32 {
+        match self {
+            Solid::Leaf { .. } => 0,
+            Solid::Mesh(_) => 1,
+            Solid::Transformed(boxed) => boxed.1.mesh_count(),
+            Solid::Complement(inner) => inner.mesh_count(),
+            Solid::Csg(csg) => csg.mesh_count(),
+            Solid::Group(group) => group.mesh_count,
+        }
+    }
+
+    /// Calls `each` with every mesh of the solid's tree in [`Hit::mesh`] order, with
+    /// the map from the mesh's own space to the solid's (`None`: the identity).
+    pub fn for_each_mesh(
+        &self,
+        each: &mut impl FnMut(&std::sync::Arc<crate::Mesh>, Option<Transform>),
+    ) {
+        self.meshes_under(None, each);
+    }
+
+    fn meshes_under(
+        &self,
+        outer: Option<Transform>,
+        each: &mut impl FnMut(&std::sync::Arc<crate::Mesh>, Option<Transform>),
+    ) {
+        match self {
+            Solid::Leaf { .. } => {}
+            Solid::Mesh(mesh) => each(mesh, outer),
+            Solid::Transformed(boxed) => {
+                let (transform, inner) = &**boxed;
+                // Inner first, then the transforms above it.
+                let placed = match outer {
+                    Some(o) => transform.then(&o),
+                    None => *transform,
+                };
+                inner.meshes_under(Some(placed), each);
+            }
+            Solid::Complement(inner) => inner.meshes_under(outer, each),
+            Solid::Csg(csg) => {
+                let (a, b) = csg.operands();
+                a.meshes_under(outer, each);
+                b.meshes_under(outer, each);
+            }
+            Solid::Group(group) => {
+                for member in group.members() {
+                    member.meshes_under(outer, each);
+                }
+            }
+        }
     }
 
     /// Everything outside `self`.
@@ -110,12 +162,15 @@ impl Solid {
             Solid::Complement(inner) => inner
                 .closest_hit(ray, t_min, t_max, scratch)
                 .map(Hit::flipped),
-            Solid::Group(members) => {
+            Solid::Group(group) => {
                 let mut best = None;
                 let mut t_far = t_max;
-                for member in members {
-                    if let Some(hit) = member.closest_hit(ray, t_min, t_far, scratch) {
+                for (member, &first_mesh) in group.members.iter().zip(&group.first_mesh) {
+                    if let Some(mut hit) = member.closest_hit(ray, t_min, t_far, scratch) {
                         t_far = hit.t;
+                        if hit.prim != crate::NO_PRIM {
+                            hit.mesh += first_mesh;
+                        }
                         best = Some(hit);
                     }
                 }
@@ -134,7 +189,8 @@ impl Solid {
                 let (transform, inner) = &**boxed;
                 inner.any_hit(&transform.ray_to_object(ray), t_min, t_max, scratch)
             }
-            Solid::Group(members) => members
+            Solid::Group(group) => group
+                .members
                 .iter()
                 .any(|m| m.any_hit(ray, t_min, t_max, scratch)),
             Solid::Complement(inner) => inner.any_hit(ray, t_min, t_max, scratch),
@@ -165,10 +221,16 @@ impl Solid {
                     *hit = hit.flipped();
                 }
             }
-            Solid::Group(members) => {
+            Solid::Group(group) => {
                 let start = out.len();
-                for member in members {
+                for (member, &first_mesh) in group.members.iter().zip(&group.first_mesh) {
+                    let from = out.len();
                     member.append_hits(ray, t_min, t_max, out);
+                    if first_mesh > 0 {
+                        for hit in out[from..].iter_mut().filter(|h| h.prim != crate::NO_PRIM) {
+                            hit.mesh += first_mesh;
+                        }
+                    }
                 }
                 // Unstable sort: no allocation, and deterministic for a given input.
                 out[start..].sort_unstable_by(|a, b| a.t.total_cmp(&b.t));
@@ -184,7 +246,7 @@ impl Solid {
             Solid::Mesh(mesh) => mesh.contains(point),
             Solid::Csg(csg) => csg.contains(point),
             Solid::Complement(inner) => !inner.contains(point),
-            Solid::Group(members) => members.iter().any(|m| m.contains(point)),
+            Solid::Group(group) => group.members.iter().any(|m| m.contains(point)),
         }
     }
 
@@ -230,7 +292,7 @@ impl Solid {
                 }
             }
             Solid::Complement(_) => None,
-            Solid::Group(members) => members.iter().find_map(|m| m.tag_at(point)),
+            Solid::Group(group) => group.members.iter().find_map(|m| m.tag_at(point)),
         }
     }
 
@@ -355,8 +417,46 @@ impl Solid {
             Solid::Mesh(mesh) => mesh.bounds(),
             Solid::Csg(csg) => csg.bounds(),
             Solid::Complement(_) => Aabb::INFINITE,
-            Solid::Group(members) => members.iter().fold(Aabb::EMPTY, |b, m| b.union(m.bounds())),
+            Solid::Group(group) => group
+                .members
+                .iter()
+                .fold(Aabb::EMPTY, |b, m| b.union(m.bounds())),
         }
+    }
+}
+
+/// The members of a [`Solid::Group`], with where each one's meshes start in the
+/// group's mesh numbering (see [`Hit::mesh`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Group {
+    members: Box<[Solid]>,
+    /// Per member, the number of meshes in the members before it.
+    first_mesh: Box<[u32]>,
+    mesh_count: u32,
+}
+
+impl Group {
+    /// The group of `members`.
+    pub fn new(members: Vec<Solid>) -> Self {
+        let mut count = 0u32;
+        let first_mesh = members
+            .iter()
+            .map(|m| {
+                let first = count;
+                count = count.saturating_add(m.mesh_count());
+                first
+            })
+            .collect();
+        Group {
+            members: members.into_boxed_slice(),
+            first_mesh,
+            mesh_count: count,
+        }
+    }
+
+    /// The members, in order.
+    pub fn members(&self) -> &[Solid] {
+        &self.members
     }
 }
 

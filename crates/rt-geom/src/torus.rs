@@ -290,6 +290,7 @@ fn hit(ray: &Ray, c: &Crossing, tag: SurfaceTag) -> Hit {
         tag,
         solid: crate::hit::NO_SOLID,
         prim: crate::hit::NO_PRIM,
+        mesh: 0,
         local: point,
         local_normal: normal,
     }

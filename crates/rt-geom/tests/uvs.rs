@@ -1,5 +1,6 @@
 //! Mesh texture coordinates: the builder's checks, storage through the BVH order and
-//! the compact layout, interpolation, and [`Aggregate::surface_uv`] on placed meshes.
+//! the compact layout, interpolation, and [`Aggregate::surface_uv`] on placed meshes,
+//! also inside groups.
 
 mod common;
 
@@ -182,7 +183,7 @@ fn closed_meshes_with_coordinates_keep_their_bvh() {
 }
 
 #[test]
-fn aggregates_find_coordinates_on_placed_meshes_only() {
+fn aggregates_find_coordinates_on_meshes_anywhere() {
     let mesh = Arc::new(grid(4, false));
     let turn = Transform::rotate_about(DVec3::new(0.5, 0.5, 0.0), DVec3::new(1.0, 2.0, 0.5), 35.0)
         .unwrap()
@@ -191,7 +192,17 @@ fn aggregates_find_coordinates_on_placed_meshes_only() {
         Shape::Sphere(Sphere::new(DVec3::new(3.0, 0.0, -5.0), 1.0)),
         0,
     );
-    let group = Solid::group(vec![Solid::Mesh(Arc::clone(&mesh))])
+    // A mesh without coordinates first, far out of view, so the grid is mesh 1.
+    let bare = {
+        let mut b = MeshBuilder::new();
+        for (i, p) in [DVec3::ZERO, DVec3::X, DVec3::Y].into_iter().enumerate() {
+            b.add_point(i, p).unwrap();
+        }
+        b.add_triangle([0, 1, 2]).unwrap();
+        Solid::Mesh(Arc::new(b.build().unwrap()))
+            .transformed(Transform::translate(DVec3::new(0.0, 100.0, 0.0)))
+    };
+    let group = Solid::group(vec![bare, Solid::Mesh(Arc::clone(&mesh))])
         .transformed(Transform::translate(DVec3::new(-3.0, 0.0, -5.0)));
     let scene = Aggregate::new(vec![
         Solid::Mesh(Arc::clone(&mesh)).transformed(turn),
@@ -220,8 +231,15 @@ fn aggregates_find_coordinates_on_placed_meshes_only() {
                 assert!((local - hit.local).length() < 1e-9);
                 assert!((uv.unwrap() - affine_uv(hit.local)).length() < 1e-12);
             }
-            // Not a mesh, and a mesh inside a group: none.
-            _ => assert_eq!(uv, None),
+            // Not a mesh: none.
+            1 => assert_eq!(uv, None),
+            // The second mesh of a group: its own coordinates.
+            _ => {
+                assert_eq!(hit.mesh, 1);
+                let local = hit.point - DVec3::new(-3.0, 0.0, -5.0);
+                assert!((local - hit.local).length() < 1e-9);
+                assert!((uv.unwrap() - affine_uv(hit.local)).length() < 1e-12);
+            }
         }
     }
     assert!(hits.iter().all(|&n| n > 50), "{hits:?}");

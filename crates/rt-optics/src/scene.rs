@@ -257,7 +257,7 @@ impl Scene {
         let material = self.material(hit);
         let mut colour = Rgb::ZERO;
         // Smooth shading: a mesh's interpolated vertex normal, where it has them.
-        let shading = self.geometry.shading_normal(hit, ray);
+        let shading = self.geometry.shading_normal(hit);
         // A texture scales `matte` and `gloss` (see `Material`), so where they are zero
         // their textures cannot make them otherwise, and the tests below hold.
         if material.opacity > 0.0 && material.matte != Rgb::ZERO {

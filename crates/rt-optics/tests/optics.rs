@@ -73,6 +73,7 @@ fn surface(point: DVec3, normal: DVec3) -> Hit {
         tag: 0,
         solid: rt_geom::NO_SOLID,
         prim: rt_geom::NO_PRIM,
+        mesh: 0,
         local: point,
         local_normal: normal,
     }
@@ -1172,4 +1173,98 @@ fn vertex_normals_shade_meshes_smoothly() {
         off_smooth < 0.02 * total && off_smooth * 5.0 < off_flat,
         "smooth {off_smooth}, flat {off_flat} of {total}"
     );
+}
+
+/// Smooth shading anywhere in a solid's tree: the smooth geodesic sphere of
+/// [`vertex_normals_shade_meshes_smoothly`] as a member of a group, the second operand
+/// of a union, and deep inside groups and set operations under transforms at every
+/// level, each time beside a flat copy of itself (another mesh, numbered before it),
+/// is shaded with the radial direction to rounding. A hit that found the wrong mesh
+/// would be shaded flat, off by tens of percent.
+#[test]
+fn meshes_shade_smoothly_inside_groups_and_set_operations() {
+    use rt_geom::mesh::polyhedra;
+    let smooth = std::sync::Arc::new(
+        polyhedra::icosphere(DVec3::ZERO, 1.0, 2)
+            .unwrap()
+            .build()
+            .unwrap(),
+    );
+    let flat = {
+        let mut b = rt_geom::MeshBuilder::new();
+        for (i, &p) in smooth.points().iter().enumerate() {
+            b.add_point(i, p).unwrap();
+        }
+        for t in 0..smooth.triangle_count() {
+            b.add_triangle(smooth.triangle(t)).unwrap();
+        }
+        std::sync::Arc::new(b.build().unwrap())
+    };
+    let centre = DVec3::new(0.3, -0.2, -6.0);
+    let turn = Transform::rotate_about(DVec3::ZERO, DVec3::new(1.0, 2.0, 0.5), 33.0).unwrap();
+    // The smooth sphere about the origin, turned; the flat one far off, behind and
+    // below (out of the light's way).
+    let sphere = || Solid::Mesh(std::sync::Arc::clone(&smooth)).transformed(turn);
+    let far = || {
+        Solid::Mesh(std::sync::Arc::clone(&flat))
+            .transformed(Transform::translate(DVec3::new(-6.0, -6.0, -10.0)))
+    };
+    let cube = || {
+        Solid::leaf(Shape::Cuboid(Cuboid::from_half_sizes(0.3, 0.3, 0.3)), 0)
+            .transformed(Transform::translate(DVec3::new(5.0, -5.0, -8.0)))
+    };
+    let nudge = Transform::rotate_about(DVec3::ZERO, DVec3::Z, 17.0).unwrap();
+    let cases = [
+        ("group", Solid::group(vec![far(), sphere()])),
+        ("union", Solid::csg(SetOp::Union, far(), sphere())),
+        (
+            "nested",
+            Solid::group(vec![
+                cube(),
+                Solid::csg(
+                    SetOp::Union,
+                    far(),
+                    Solid::group(vec![far(), sphere().transformed(nudge)])
+                        .transformed(nudge.then(&nudge).then(&nudge)),
+                ),
+            ]),
+        ),
+    ];
+    let light = DVec3::new(4.0, 5.0, 2.0);
+    let mut scratch = Vec::new();
+    for (name, solid) in cases {
+        let s = scene(
+            vec![solid.transformed(Transform::translate(centre))],
+            vec![Material::matte(Rgb::ONE)],
+            vec![Light::Point {
+                position: light,
+                colour: Rgb::ONE,
+            }],
+        );
+        let (mut worst, mut seen) = (0.0f64, 0);
+        for k in 0..400 {
+            let (u, v) = (
+                f64::from(k % 20) / 20.0 - 0.5,
+                f64::from(k / 20) / 20.0 - 0.5,
+            );
+            let ray = Ray::new(DVec3::ZERO, centre + DVec3::new(2.2 * u, 2.2 * v, 0.0));
+            let Some(hit) = s
+                .geometry
+                .closest_hit(&ray, 0.0, f64::INFINITY, &mut scratch)
+            else {
+                continue;
+            };
+            let to_light = light - hit.point;
+            let truth = (hit.point - centre).normalize().dot(to_light.normalize())
+                / to_light.length_squared();
+            if truth <= 1e-3 {
+                continue;
+            }
+            seen += 1;
+            let got = s.trace(&ray, Rgb::ONE, &mut scratch).x;
+            worst = worst.max((got - truth).abs() / truth);
+        }
+        assert!(seen > 100, "{name}: {seen} lit pixels");
+        assert!(worst < 1e-9, "{name}: off by {worst}");
+    }
 }

@@ -668,13 +668,11 @@ impl<'a> Builder<'a> {
             unreachable!("exactly one shape key was checked above")
         };
         if let (Some(name), Some(own)) = (&node.material, tag) {
-            let textured = placed_mesh_of(&solid);
-            if self.materials[own as usize].uses_mesh_uvs() && !textured.is_some_and(Mesh::has_uvs)
-            {
+            if self.materials[own as usize].uses_mesh_uvs() && !has_mesh_uvs(&solid) {
                 return Err(BuildError::new(
                     name.span(),
                     format!(
-                        "material `{}` maps an image by a mesh's texture coordinates (`mapping = \"uv\"`), but this solid is not a mesh that has them",
+                        "material `{}` maps an image by a mesh's texture coordinates (`mapping = \"uv\"`), but no mesh in this solid has them",
                         name.get_ref()
                     ),
                     "needs a mesh with texture coordinates",
@@ -1160,16 +1158,11 @@ fn polyhedron(node: &NodeDef) -> Option<(&Spanned<PolyhedronDef>, PolyhedronFn)>
 type PolyhedronFn = fn(DVec3, f64) -> std::result::Result<MeshBuilder, MeshError>;
 
 /// A mesh-building error at the text that caused it.
-/// The mesh `solid` is, under any transforms; `None` for anything else (where a
-/// hit has no mesh texture coordinates, see `Aggregate::surface_uv`).
-fn placed_mesh_of(mut solid: &Solid) -> Option<&Mesh> {
-    loop {
-        match solid {
-            Solid::Mesh(mesh) => return Some(mesh),
-            Solid::Transformed(boxed) => solid = &boxed.1,
-            _ => return None,
-        }
-    }
+/// True if a mesh in `solid`'s tree has texture coordinates.
+fn has_mesh_uvs(solid: &Solid) -> bool {
+    let mut found = false;
+    solid.for_each_mesh(&mut |mesh, _| found |= mesh.has_uvs());
+    found
 }
 
 fn mesh_error(span: Range<usize>, err: &MeshError) -> BuildError {

@@ -116,7 +116,7 @@ fn a_uv_mapped_image_needs_a_mesh_with_coordinates() {
             err.one_line()
         );
         assert!(
-            err.to_string().contains("not a mesh that has them"),
+            err.to_string().contains("no mesh in this solid has them"),
             "{name}: {err}"
         );
     }

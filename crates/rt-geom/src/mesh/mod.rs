@@ -14,9 +14,9 @@
 //! its counter-clockwise winding faces, and `Hit::entering` is `dir · normal < 0`, which
 //! for a closed, outward-wound mesh means the ray enters the solid. Each face's
 //! surface tag is reported, and [`Hit::prim`] names the triangle. Interpolated vertex
-//! normals for smooth shading come from [`Mesh::shading_normal`], which
-//! [`crate::Aggregate::shading_normal`] asks for a hit on a mesh that is a top-level
-//! solid; texture coordinates, given per face corner
+//! normals for smooth shading come from [`Mesh::normal_at`], which
+//! [`crate::Aggregate::shading_normal`] asks for a hit on a mesh anywhere in a solid's
+//! tree ([`Hit::mesh`] says which); texture coordinates, given per face corner
 //! ([`MeshBuilder::add_face_with_uvs`]), are interpolated by [`Mesh::uv_at`].
 //!
 //! Scene file (once rt-scene reads meshes; the polyhedra of [`polyhedra`] by name):
@@ -328,6 +328,7 @@ impl Mesh {
             tag: self.triangle_tag(hit.triangle),
             solid: crate::hit::NO_SOLID,
             prim: hit.triangle as u32,
+            mesh: 0,
             local: point,
             local_normal: normal,
         }
@@ -572,12 +573,34 @@ impl Mesh {
 
     /// The texture coordinates at `point` (in the mesh's own space, on or near
     /// triangle `i`: a hit's [`Hit::local`] with its [`Hit::prim`]), interpolated
-    /// from the triangle's corners by the point's barycentric weights; `None` if the
-    /// mesh has no texture coordinates or there is no triangle `i`. The weights are
-    /// those of the point's projection onto the triangle's plane (Ericson,
-    /// "Real-Time Collision Detection", 2005, 3.4), so no ray is needed.
+    /// from the triangle's corners by the point's barycentric weights
+    /// ([`Mesh::weights_at`]); `None` if the mesh has no texture coordinates or there
+    /// is no triangle `i`.
     pub fn uv_at(&self, i: usize, point: DVec3) -> Option<DVec2> {
         let uv = self.uvs.get(i)?;
+        let [wa, wb, wc] = self.weights_at(i, point);
+        Some(wa * uv[0] + wb * uv[1] + wc * uv[2])
+    }
+
+    /// The unit vertex normal interpolated at `point` (as for [`Mesh::uv_at`]) and
+    /// normalised (Phong); `None` if the mesh has no vertex normals, there is no
+    /// triangle `i`, or the normals cancel there.
+    pub fn normal_at(&self, i: usize, point: DVec3) -> Option<DVec3> {
+        let normals = self.normals.as_ref()?;
+        let corners = self.triangles.get(i)?;
+        let weights = self.weights_at(i, point);
+        let n: DVec3 = corners
+            .iter()
+            .zip(weights)
+            .map(|(&p, w)| w * normals[p as usize])
+            .sum();
+        n.try_normalize()
+    }
+
+    /// The barycentric weights of triangle `i`'s corners at `point`: those of the
+    /// point's projection onto the triangle's plane (Ericson, "Real-Time Collision
+    /// Detection", 2005, 3.4), so no ray is needed. `i` must be a triangle.
+    fn weights_at(&self, i: usize, point: DVec3) -> [f64; 3] {
         let [a, b, c] = self.corners(i);
         let (e1, e2, d) = (b - a, c - a, point - a);
         let (d11, d12, d22) = (e1.dot(e1), e1.dot(e2), e2.dot(e2));
@@ -586,7 +609,7 @@ impl Mesh {
         let det = d11 * d22 - d12 * d12;
         let wb = (d22 * d1 - d12 * d2) / det;
         let wc = (d11 * d2 - d12 * d1) / det;
-        Some((1.0 - wb - wc) * uv[0] + wb * uv[1] + wc * uv[2])
+        [1.0 - wb - wc, wb, wc]
     }
 
     /// The point indices of triangle `i` (triangles are numbered in BVH order, not in
@@ -619,22 +642,16 @@ impl Mesh {
     }
 
     /// The normal for shading at a hit, in the mesh's own space: the vertex normals
-    /// interpolated by the hit's barycentric weights, normalised (Phong, "Illumination
-    /// for Computer Generated Pictures", CACM 18(6), 1975), or the geometric normal if
-    /// the mesh has no vertex normals. `ray` must be the ray that gave `hit`.
+    /// interpolated at the hit point, normalised (Phong, "Illumination for Computer
+    /// Generated Pictures", CACM 18(6), 1975; see [`Mesh::normal_at`]), or the
+    /// geometric normal if the mesh has no vertex normals. `ray` must be the ray that
+    /// gave `hit`.
     pub fn shading_normal(&self, ray: &Ray, hit: &TriangleHit) -> DVec3 {
-        let [a, b, c] = self.corners(hit.triangle);
-        let geometric = triangle_normal(a, b, c).normalize();
-        let Some(normals) = &self.normals else {
-            return geometric;
-        };
-        let weights = WatertightRay::new(ray).barycentrics(a, b, c);
-        let n: DVec3 = self.triangles[hit.triangle]
-            .iter()
-            .zip(weights)
-            .map(|(&p, w)| w * normals[p as usize])
-            .sum();
-        n.try_normalize().unwrap_or(geometric)
+        self.normal_at(hit.triangle, ray.at(hit.t))
+            .unwrap_or_else(|| {
+                let [a, b, c] = self.corners(hit.triangle);
+                triangle_normal(a, b, c).normalize()
+            })
     }
 }
 

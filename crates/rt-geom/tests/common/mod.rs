@@ -180,7 +180,7 @@ fn untransformed(solid: &Solid) -> bool {
             untransformed(a) && untransformed(b)
         }
         Solid::Complement(inner) => untransformed(inner),
-        Solid::Group(members) => members.iter().all(untransformed),
+        Solid::Group(group) => group.members().iter().all(untransformed),
     }
 }
 
