@@ -573,9 +573,10 @@ impl Mesh {
 
     /// The texture coordinates at `point` (in the mesh's own space, on or near
     /// triangle `i`: a hit's [`Hit::local`] with its [`Hit::prim`]), interpolated
-    /// from the triangle's corners by the point's barycentric weights
-    /// ([`Mesh::weights_at`]); `None` if the mesh has no texture coordinates or there
-    /// is no triangle `i`.
+    /// from the triangle's corners by the point's barycentric weights (those of its
+    /// projection onto the triangle's plane: Ericson, "Real-Time Collision Detection",
+    /// 2005, 3.4, so no ray is needed); `None` if the mesh has no texture coordinates
+    /// or there is no triangle `i`.
     pub fn uv_at(&self, i: usize, point: DVec3) -> Option<DVec2> {
         let uv = self.uvs.get(i)?;
         let [wa, wb, wc] = self.weights_at(i, point);
