@@ -654,3 +654,55 @@ fn smooth_meshes_average_their_face_normals() {
             .all(|&n| (n - want).length() < 1e-15)
     );
 }
+
+/// Without a choice, meshes from `COMPACT_FROM` triangles are built compact and
+/// smaller ones in the fast layout; a choice holds at any size, and the two layouts
+/// answer rays alike.
+#[test]
+fn large_meshes_are_compact_unless_asked_otherwise() {
+    use rt_geom::mesh::COMPACT_FROM;
+    // A grid of n x n quads over the unit square: 2 n^2 triangles.
+    let grid = |n: usize, choice: Option<bool>| {
+        let mut b = MeshBuilder::new();
+        if let Some(compact) = choice {
+            b = b.with_compact(compact);
+        }
+        b.reserve((n + 1) * (n + 1), 2 * n * n);
+        for j in 0..=n {
+            for i in 0..=n {
+                let p = DVec3::new(i as f64 / n as f64, j as f64 / n as f64, 0.0);
+                b.add_point(j * (n + 1) + i, p).unwrap();
+            }
+        }
+        for j in 0..n {
+            for i in 0..n {
+                let k = j * (n + 1) + i;
+                b.add_quad([k, k + 1, k + n + 2, k + n + 1]).unwrap();
+            }
+        }
+        b.build().unwrap()
+    };
+    let n = ((COMPACT_FROM / 2) as f64).sqrt().ceil() as usize;
+    let large = grid(n, None);
+    assert!(large.triangle_count() >= COMPACT_FROM);
+    assert!(large.is_compact());
+    let below = ((COMPACT_FROM / 2 - 1) as f64).sqrt().floor() as usize;
+    let smaller = grid(below, None);
+    assert!(smaller.triangle_count() < COMPACT_FROM);
+    assert!(!smaller.is_compact());
+    assert!(grid(4, Some(true)).is_compact());
+    let fast = grid(n, Some(false));
+    assert!(!fast.is_compact());
+    assert!(fast.heap_bytes() > 2 * large.heap_bytes());
+    let mut rng = Rng(5);
+    for _ in 0..2000 {
+        let ray = Ray::new(
+            DVec3::new(rng.unit(), rng.unit(), 1.0),
+            DVec3::new(rng.range(-0.3, 0.3), rng.range(-0.3, 0.3), -1.0),
+        );
+        assert_eq!(
+            large.closest_hit(&ray, 0.0, f64::INFINITY),
+            fast.closest_hit(&ray, 0.0, f64::INFINITY)
+        );
+    }
+}

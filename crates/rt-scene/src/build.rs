@@ -564,12 +564,14 @@ struct Builder<'a> {
     frame: u32,
     /// The scene file's folder.
     base: PathBuf,
-    /// Mesh files loaded so far, by path, default tag and whether that tag covers
-    /// every face: instances share one mesh and one BVH.
-    /// Meshes read from files, by path, tag, whether the solid has its own
-    /// material, layout, and smoothing.
-    meshes: HashMap<(PathBuf, SurfaceTag, bool, bool, bool), Arc<Mesh>>,
+    /// Mesh files loaded so far: instances share one mesh and one BVH.
+    meshes: HashMap<MeshKey, Arc<Mesh>>,
 }
+
+/// What a mesh read from a file depends on: its path, default tag, whether that tag
+/// covers every face (the solid names its own material), the layout asked for
+/// (`compact`), and `smooth`.
+type MeshKey = (PathBuf, SurfaceTag, bool, Option<bool>, bool);
 
 impl<'a> Builder<'a> {
     fn new(file: &'a SceneFile, context: &Context<'_>) -> Result<Self> {
@@ -844,13 +846,13 @@ impl<'a> Builder<'a> {
         own_tag: bool,
     ) -> Result<Arc<Mesh>> {
         let m = def.get_ref();
-        let compact = m.compact.unwrap_or(false);
+        let compact = m.compact;
         let smooth = m.smooth.unwrap_or(false);
         match (&m.file, &m.points, &m.faces) {
             (None, Some(points), Some(faces)) => {
                 let mut builder = MeshBuilder::new().with_tag(tag);
-                if compact {
-                    builder = builder.compact();
+                if let Some(compact) = compact {
+                    builder = builder.with_compact(compact);
                 }
                 if smooth {
                     builder = builder.smooth();
@@ -927,16 +929,18 @@ impl<'a> Builder<'a> {
                     return Ok(Arc::clone(mesh));
                 }
                 let first = SurfaceTag::try_from(self.materials.len()).unwrap_or(SurfaceTag::MAX);
-                let options = ImportOptions::default()
-                    .with_default_tag(tag)
-                    .with_skip_degenerate_faces(true)
-                    .with_compact(compact)
-                    .with_smooth(smooth)
-                    .with_materials(if own_tag {
-                        MaterialTags::Ignore
-                    } else {
-                        MaterialTags::Numbered { first }
-                    });
+                let options = ImportOptions {
+                    compact,
+                    ..ImportOptions::default()
+                }
+                .with_default_tag(tag)
+                .with_skip_degenerate_faces(true)
+                .with_smooth(smooth)
+                .with_materials(if own_tag {
+                    MaterialTags::Ignore
+                } else {
+                    MaterialTags::Numbered { first }
+                });
                 let imported = load_mesh(&path, &options)
                     .map_err(|err| BuildError::nested(file.span(), err))?;
                 for m in &imported.materials {

@@ -9,6 +9,10 @@ use crate::bvh::BvhKind;
 use rt_math::{DVec2, DVec3};
 use std::fmt;
 
+/// From this many triangles, a mesh is built compact unless the builder is told
+/// otherwise (see [`MeshBuilder::compact`]).
+pub const COMPACT_FROM: usize = 500_000;
+
 /// A face whose area (or, for a polygon, whose smallest fan triangle's area) is below
 /// this fraction of its longest edge squared counts as degenerate.
 const DEGENERATE_AREA: f64 = 1e-12;
@@ -215,7 +219,8 @@ pub struct MeshBuilder {
     face_count: usize,
     tag: SurfaceTag,
     bvh: Option<BvhKind>,
-    compact: bool,
+    /// The layout asked for; `None`: compact from [`COMPACT_FROM`] triangles.
+    compact: Option<bool>,
     /// Set to refuse the convex planes (`with_convex_planes(false)`).
     no_planes: bool,
     /// Compute vertex normals from the faces if none are given (`smooth()`).
@@ -240,8 +245,20 @@ impl MeshBuilder {
     /// positions are then read through the indices instead of from a copy per
     /// triangle in BVH order; `cargo xtask bench-meshes` measures both). Embree's
     /// `RTC_SCENE_FLAG_COMPACT` makes the same trade.
-    pub fn compact(mut self) -> Self {
-        self.compact = true;
+    ///
+    /// Without a choice ([`MeshBuilder::with_compact`]), a mesh of [`COMPACT_FROM`]
+    /// triangles or more is built compact: there the memory saved (about 70 bytes per
+    /// triangle, 60 MB for the Stanford dragon) outweighs a few percent of ray speed
+    /// (measured on the 871,414-triangle dragon: the same on camera rays, 12% lower on
+    /// incoherent ones).
+    pub fn compact(self) -> Self {
+        self.with_compact(true)
+    }
+
+    /// Builds a compact mesh (`true`, see [`MeshBuilder::compact`]) or the faster
+    /// layout (`false`) whatever its size.
+    pub fn with_compact(mut self, compact: bool) -> Self {
+        self.compact = Some(compact);
         self
     }
 
@@ -516,6 +533,7 @@ impl MeshBuilder {
             tags.resize(self.triangles.len(), None);
             Some(tags.into_iter().map(|t| t.unwrap_or(self.tag)).collect())
         };
+        let compact = self.compact.unwrap_or(self.triangles.len() >= COMPACT_FROM);
         Ok(Mesh::from_parts(Parts {
             points: self.points,
             normals,
@@ -526,7 +544,7 @@ impl MeshBuilder {
             tag: self.tag,
             face_count: self.face_count,
             kind: self.bvh.unwrap_or(BvhKind::Wide),
-            compact: self.compact,
+            compact,
             planes: !self.no_planes,
         }))
     }

@@ -32,7 +32,7 @@ pub mod polyhedra;
 pub mod triangle;
 
 pub use crate::bvh::BvhKind;
-pub use builder::{MeshBuilder, MeshError};
+pub use builder::{COMPACT_FROM, MeshBuilder, MeshError};
 
 use crate::bvh::Bvh;
 use crate::hit::{for_each_of_pair, nearest_of_pair};
@@ -509,6 +509,11 @@ impl Mesh {
     /// The tight bounding box.
     pub fn bounds(&self) -> Aabb {
         self.bvh.bounds()
+    }
+
+    /// True if the mesh has the compact layout (see [`MeshBuilder::compact`]).
+    pub fn is_compact(&self) -> bool {
+        self.corners.is_empty()
     }
 
     /// True if every edge is shared by exactly two triangles that run along it in

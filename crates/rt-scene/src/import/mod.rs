@@ -117,18 +117,21 @@ pub struct ImportOptions<'a> {
     /// face is a mistake worth seeing. Faces left out are not numbered, so the mesh's
     /// face numbers no longer follow the file's.
     pub skip_degenerate_faces: bool,
-    /// Build a compact mesh (see `rt_geom::MeshBuilder::compact`): about 45 instead of
-    /// about 115 bytes per triangle, for somewhat lower ray throughput.
-    pub compact: bool,
+    /// Build a compact mesh (`Some(true)`, see `rt_geom::MeshBuilder::compact`: about
+    /// 45 instead of about 115 bytes per triangle, for somewhat lower ray throughput)
+    /// or the faster layout (`Some(false)`); `None`, the default: compact from
+    /// `rt_geom::mesh::COMPACT_FROM` triangles.
+    pub compact: Option<bool>,
     /// Shade smoothly with normals averaged from the faces where the file gives none
     /// (see `rt_geom::MeshBuilder::smooth`).
     pub smooth: bool,
 }
 
 impl<'a> ImportOptions<'a> {
-    /// Builds compact meshes (`true`) or the faster default (`false`).
+    /// Builds compact meshes (`true`) or the faster layout (`false`), whatever their
+    /// size.
     pub fn with_compact(mut self, compact: bool) -> Self {
-        self.compact = compact;
+        self.compact = Some(compact);
         self
     }
 
@@ -633,8 +636,8 @@ fn fill(
     c.face_tags.shrink_to_fit();
     let normals = c.normals.take().and_then(|n| usable_normals(n, &c.corners));
     let mut builder = MeshBuilder::new().with_tag(options.default_tag);
-    if options.compact {
-        builder = builder.compact();
+    if let Some(compact) = options.compact {
+        builder = builder.with_compact(compact);
     }
     if options.smooth {
         builder = builder.smooth();
