@@ -57,19 +57,9 @@ pub struct Aggregate {
     /// Per solid: true if it is convex and no other solid's surface comes near it
     /// (see [`Aggregate::new`]).
     isolated: Vec<bool>,
-    /// Per solid: the meshes in its tree, in [`Hit::mesh`] order, with their
-    /// placements (empty for most solids).
-    meshes: Vec<Box<[PlacedMesh]>>,
     /// Per solid: true if a mesh in it has vertex normals, which
     /// [`Aggregate::shading_normal`] interpolates.
     smooth: Vec<bool>,
-}
-
-/// A mesh in a solid's tree, and the map from its own space to the world.
-#[derive(Debug)]
-struct PlacedMesh {
-    mesh: std::sync::Arc<crate::Mesh>,
-    to_world: Option<crate::Transform>,
 }
 
 /// Which solids a query from a [`Departure`] tests.
@@ -134,22 +124,13 @@ impl Aggregate {
                     .all(|(j, other)| j == i || !other.surface_may_meet_ball(centre, radius))
             })
             .collect();
-        let meshes: Vec<Box<[PlacedMesh]>> = all
+        let smooth = all
             .iter()
             .map(|s| {
-                let mut placed = Vec::new();
-                s.for_each_mesh(&mut |mesh, to_world| {
-                    placed.push(PlacedMesh {
-                        mesh: std::sync::Arc::clone(mesh),
-                        to_world,
-                    });
-                });
-                placed.into_boxed_slice()
+                let mut any = false;
+                s.for_each_mesh(&mut |mesh| any |= mesh.vertex_normals().is_some());
+                any
             })
-            .collect();
-        let smooth = meshes
-            .iter()
-            .map(|m| m.iter().any(|p| p.mesh.vertex_normals().is_some()))
             .collect();
         Self {
             bounded,
@@ -158,7 +139,6 @@ impl Aggregate {
             bounds,
             escape,
             isolated,
-            meshes,
             smooth,
         }
     }
@@ -278,8 +258,8 @@ impl Aggregate {
     /// The normal to shade `hit` with: the vertex normal interpolated at the hit
     /// ([`crate::Mesh::normal_at`] at [`Hit::local`]) where the hit is on a mesh with
     /// vertex normals, anywhere in a solid's tree (set operations, groups and
-    /// transforms included), carried to world space by the mesh's placement; else the
-    /// geometric [`Hit::normal`]. Turned to the side of [`Hit::normal`], so
+    /// transforms included; [`Solid::mesh_normal`] finds it by [`Hit::mesh`] and
+    /// carries it to world space); else the geometric [`Hit::normal`]. Turned to the side of [`Hit::normal`], so
     /// complements, differences and back faces stay consistent.
     #[inline]
     pub fn shading_normal(&self, hit: &Hit) -> DVec3 {
@@ -292,15 +272,10 @@ impl Aggregate {
 
     /// [`Aggregate::shading_normal`] for a hit on a smooth solid.
     fn interpolated_normal(&self, hit: &Hit) -> Option<DVec3> {
-        let placed = self.placed_mesh(hit)?;
-        if hit.prim as usize >= placed.mesh.triangle_count() {
-            return None;
-        }
-        let local = placed.mesh.normal_at(hit.prim as usize, hit.local)?;
-        let n = match &placed.to_world {
-            Some(t) => t.normal_to_world(local),
-            None => local,
-        };
+        let solid = self.solids_get(hit.solid as usize)?;
+        let n = solid.mesh_normal(hit.mesh, |mesh| {
+            mesh.normal_at(hit.prim as usize, hit.local)
+        })?;
         Some(if n.dot(hit.normal) < 0.0 { -n } else { n })
     }
 
@@ -310,14 +285,14 @@ impl Aggregate {
         if hit.prim == crate::hit::NO_PRIM {
             return None;
         }
-        self.placed_mesh(hit)?
-            .mesh
+        self.solids_get(hit.solid as usize)?
+            .mesh(hit.mesh)?
             .uv_at(hit.prim as usize, hit.local)
     }
 
-    /// The mesh a hit is on, by [`Hit::solid`] and [`Hit::mesh`].
-    fn placed_mesh(&self, hit: &Hit) -> Option<&PlacedMesh> {
-        self.meshes.get(hit.solid as usize)?.get(hit.mesh as usize)
+    /// Solid number `i`, if there is one.
+    fn solids_get(&self, i: usize) -> Option<&Solid> {
+        (i < self.len()).then(|| self.solid(i))
     }
 
     /// Which solids a ray from `from` tests.

@@ -119,6 +119,18 @@ impl Csg {
         self.meshes
     }
 
+    /// The operand holding mesh number `index` of the two (see [`Hit::mesh`]), with
+    /// that mesh's number within the operand.
+    pub(crate) fn operand_with_mesh(&self, index: u32) -> Option<(&Solid, u32)> {
+        if index < self.a_meshes {
+            Some((&self.a, index))
+        } else if index < self.meshes {
+            Some((&self.b, index - self.a_meshes))
+        } else {
+            None
+        }
+    }
+
     /// A bounding box of the result.
     pub fn bounds(&self) -> Aabb {
         self.bounds

@@ -85,42 +85,64 @@ impl Solid {
         }
     }
 
-    /// Calls `each` with every mesh of the solid's tree in [`Hit::mesh`] order, with
-    /// the map from the mesh's own space to the solid's (`None`: the identity).
-    pub fn for_each_mesh(
-        &self,
-        each: &mut impl FnMut(&std::sync::Arc<crate::Mesh>, Option<Transform>),
-    ) {
-        self.meshes_under(None, each);
-    }
-
-    fn meshes_under(
-        &self,
-        outer: Option<Transform>,
-        each: &mut impl FnMut(&std::sync::Arc<crate::Mesh>, Option<Transform>),
-    ) {
+    /// Calls `each` with every mesh of the solid's tree, in [`Hit::mesh`] order.
+    pub fn for_each_mesh(&self, each: &mut impl FnMut(&std::sync::Arc<crate::Mesh>)) {
         match self {
             Solid::Leaf { .. } => {}
-            Solid::Mesh(mesh) => each(mesh, outer),
-            Solid::Transformed(boxed) => {
-                let (transform, inner) = &**boxed;
-                // Inner first, then the transforms above it.
-                let placed = match outer {
-                    Some(o) => transform.then(&o),
-                    None => *transform,
-                };
-                inner.meshes_under(Some(placed), each);
-            }
-            Solid::Complement(inner) => inner.meshes_under(outer, each),
+            Solid::Mesh(mesh) => each(mesh),
+            Solid::Transformed(boxed) => boxed.1.for_each_mesh(each),
+            Solid::Complement(inner) => inner.for_each_mesh(each),
             Solid::Csg(csg) => {
                 let (a, b) = csg.operands();
-                a.meshes_under(outer, each);
-                b.meshes_under(outer, each);
+                a.for_each_mesh(each);
+                b.for_each_mesh(each);
             }
             Solid::Group(group) => {
                 for member in group.members() {
-                    member.meshes_under(outer, each);
+                    member.for_each_mesh(each);
                 }
+            }
+        }
+    }
+
+    /// Mesh number `index` of the solid's tree ([`Hit::mesh`] order), found by the
+    /// counts the set operations and groups keep: a step per level of the tree (a
+    /// binary search in a group). `None` if there is no such mesh.
+    pub fn mesh(&self, index: u32) -> Option<&crate::Mesh> {
+        match self {
+            Solid::Mesh(mesh) => (index == 0).then_some(&**mesh),
+            Solid::Leaf { .. } => None,
+            Solid::Transformed(boxed) => boxed.1.mesh(index),
+            Solid::Complement(inner) => inner.mesh(index),
+            Solid::Csg(csg) => csg.operand_with_mesh(index).and_then(|(s, i)| s.mesh(i)),
+            Solid::Group(group) => group.member_with_mesh(index).and_then(|(s, i)| s.mesh(i)),
+        }
+    }
+
+    /// `normal(mesh)`, a direction in the space of mesh number `index` (as for
+    /// [`Solid::mesh`]), carried to the solid's space by every transform on the way,
+    /// each by its inverse transpose and renormalised. Its sign is left as it is:
+    /// complements and differences flip surfaces, which the caller settles.
+    pub fn mesh_normal(
+        &self,
+        index: u32,
+        normal: impl FnOnce(&crate::Mesh) -> Option<DVec3>,
+    ) -> Option<DVec3> {
+        match self {
+            Solid::Mesh(mesh) if index == 0 => normal(mesh),
+            Solid::Mesh(_) | Solid::Leaf { .. } => None,
+            Solid::Transformed(boxed) => boxed
+                .1
+                .mesh_normal(index, normal)
+                .map(|n| boxed.0.normal_to_world(n)),
+            Solid::Complement(inner) => inner.mesh_normal(index, normal),
+            Solid::Csg(csg) => {
+                let (operand, i) = csg.operand_with_mesh(index)?;
+                operand.mesh_normal(i, normal)
+            }
+            Solid::Group(group) => {
+                let (member, i) = group.member_with_mesh(index)?;
+                member.mesh_normal(i, normal)
             }
         }
     }
@@ -457,6 +479,18 @@ impl Group {
     /// The members, in order.
     pub fn members(&self) -> &[Solid] {
         &self.members
+    }
+
+    /// The member holding mesh number `index` of the group, with that mesh's number
+    /// within the member.
+    fn member_with_mesh(&self, index: u32) -> Option<(&Solid, u32)> {
+        if index >= self.mesh_count {
+            return None;
+        }
+        // The last member whose meshes start at or before `index` (members without
+        // meshes share their start with the next, so take the last of equals).
+        let k = self.first_mesh.partition_point(|&first| first <= index) - 1;
+        Some((&self.members[k], index - self.first_mesh[k]))
     }
 }
 

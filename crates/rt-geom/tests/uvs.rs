@@ -244,3 +244,49 @@ fn aggregates_find_coordinates_on_meshes_anywhere() {
     }
     assert!(hits.iter().all(|&n| n > 50), "{hits:?}");
 }
+
+/// Meshes are numbered depth first through set operations, groups, transforms and
+/// complements, members and operands without meshes taking no numbers, and
+/// [`Solid::mesh`] finds each by its number.
+#[test]
+fn meshes_are_numbered_depth_first() {
+    let tri = |x: f64| {
+        let mut b = MeshBuilder::new();
+        for (i, p) in [DVec3::ZERO, DVec3::X, DVec3::Z].into_iter().enumerate() {
+            b.add_point(i, p + DVec3::new(x, 0.0, 0.0)).unwrap();
+        }
+        b.add_triangle([0, 1, 2]).unwrap();
+        Arc::new(b.build().unwrap())
+    };
+    let meshes: Vec<Arc<Mesh>> = (0..3).map(|i| tri(f64::from(i))).collect();
+    let ball = || Solid::leaf(Shape::Sphere(Sphere::new(DVec3::ZERO, 1.0)), 0);
+    let closed = Arc::new(polyhedra::cube(DVec3::ZERO, 1.0).unwrap().build().unwrap());
+    let tree = Solid::group(vec![
+        ball(),
+        Solid::csg(
+            rt_geom::SetOp::Union,
+            Solid::Mesh(Arc::clone(&closed)).transformed(Transform::translate(DVec3::X)),
+            Solid::Mesh(Arc::clone(&closed)).complement(),
+        ),
+        Solid::group(vec![
+            ball(),
+            Solid::Mesh(Arc::clone(&meshes[0])),
+            ball(),
+            Solid::group(vec![Solid::Mesh(Arc::clone(&meshes[1]))]),
+        ])
+        .transformed(Transform::translate(DVec3::Y)),
+        ball(),
+        Solid::Mesh(Arc::clone(&meshes[2])),
+    ]);
+    assert_eq!(tree.mesh_count(), 5);
+    let expected: Vec<&Mesh> = vec![&closed, &closed, &meshes[0], &meshes[1], &meshes[2]];
+    let mut seen = Vec::new();
+    tree.for_each_mesh(&mut |m| seen.push(Arc::as_ptr(m)));
+    for (i, want) in expected.iter().enumerate() {
+        let found = tree.mesh(i as u32).expect("a mesh");
+        assert!(std::ptr::eq(found, *want), "mesh {i}");
+        assert!(std::ptr::eq(seen[i], *want), "visit {i}");
+    }
+    assert!(tree.mesh(5).is_none());
+    assert!(ball().mesh(0).is_none());
+}

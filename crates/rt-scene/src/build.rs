@@ -1165,7 +1165,7 @@ type PolyhedronFn = fn(DVec3, f64) -> std::result::Result<MeshBuilder, MeshError
 /// True if a mesh in `solid`'s tree has texture coordinates.
 fn has_mesh_uvs(solid: &Solid) -> bool {
     let mut found = false;
-    solid.for_each_mesh(&mut |mesh, _| found |= mesh.has_uvs());
+    solid.for_each_mesh(&mut |mesh| found |= mesh.has_uvs());
     found
 }
 
