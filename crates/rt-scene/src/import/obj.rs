@@ -533,23 +533,8 @@ fn point_normals(
             match normal {
                 None => usable = false,
                 Some(n) if n >= normals.len() => {
-                    return Err(sites
-                        .problem(
-                            face,
-                            f.end - start,
-                            Some(k - start),
-                            format!(
-                                "face uses normal {}, but the file has only {} normal{}",
-                                n.saturating_add(1),
-                                normals.len(),
-                                if normals.len() == 1 { "" } else { "s" }
-                            ),
-                            "no such normal".to_owned(),
-                        )
-                        .with_help(
-                            "OBJ numbers normals (`vn` lines) from 1 in file order; negative \
-                             numbers count back from the latest",
-                        ));
+                    let corner = (face, f.end - start, k - start);
+                    return Err(no_such(sites, corner, "normal", "vn", n, normals.len()));
                 }
                 Some(n) if usable => {
                     let v = normals[n];
@@ -584,24 +569,9 @@ fn corner_uvs(
             match corner_texcoords.get(k) {
                 None | Some(&NO_TEXCOORD) => complete = false,
                 Some(&t) if t as usize >= texcoords.len() => {
-                    return Err(sites
-                        .problem(
-                            face,
-                            f.end - start,
-                            Some(k - start),
-                            format!(
-                                "face uses texture coordinate {}, but the file has only {} \
-                                 texture coordinate{}",
-                                u64::from(t) + 1,
-                                texcoords.len(),
-                                if texcoords.len() == 1 { "" } else { "s" }
-                            ),
-                            "no such texture coordinate".to_owned(),
-                        )
-                        .with_help(
-                            "OBJ numbers texture coordinates (`vt` lines) from 1 in file order; \
-                             negative numbers count back from the latest",
-                        ));
+                    let corner = (face, f.end - start, k - start);
+                    let (what, count) = ("texture coordinate", texcoords.len());
+                    return Err(no_such(sites, corner, what, "vt", t as usize, count));
                 }
                 Some(_) => {}
             }
@@ -614,6 +584,34 @@ fn corner_uvs(
             .map(|&t| texcoords[t as usize])
             .collect()
     }))
+}
+
+/// The error for a face corner `(face, corners in the face, corner)` that names
+/// `what` number `index` (0-based) of a file with only `count` (`keyword` lines).
+fn no_such(
+    sites: &FaceSites<'_>,
+    (face, corners, corner): (usize, usize, usize),
+    what: &str,
+    keyword: &str,
+    index: usize,
+    count: usize,
+) -> Problem {
+    sites
+        .problem(
+            face,
+            corners,
+            Some(corner),
+            format!(
+                "face uses {what} {}, but the file has only {count} {what}{}",
+                index.saturating_add(1),
+                if count == 1 { "" } else { "s" }
+            ),
+            format!("no such {what}"),
+        )
+        .with_help(format!(
+            "OBJ numbers {what}s (`{keyword}` lines) from 1 in file order; negative numbers \
+             count back from the latest"
+        ))
 }
 
 /// Reads the material libraries, in order; the first definition of a name wins.
