@@ -1057,6 +1057,50 @@ fn adaptive_supersampling_refines_edges_only() {
     assert!(worst < 0.25 * max, "worst difference {worst} of {max}");
 }
 
+/// The same points and triangles as `m`, without vertex normals.
+fn flat_copy(m: &rt_geom::Mesh) -> rt_geom::Mesh {
+    let mut b = rt_geom::MeshBuilder::new();
+    for (i, &p) in m.points().iter().enumerate() {
+        b.add_point(i, p).unwrap();
+    }
+    for t in 0..m.triangle_count() {
+        b.add_triangle(m.triangle(t)).unwrap();
+    }
+    b.build().unwrap()
+}
+
+/// Renders 20 x 20 rays at a unit sphere around `centre` lit by a white point light at
+/// `light`, and returns the number of lit hits (away from the terminator) and the
+/// worst relative difference there between `s`'s colour and the true sphere's
+/// `n . L^ / |L|²` at the hit point.
+fn radial_shading_error(s: &Scene, centre: DVec3, light: DVec3) -> (usize, f64) {
+    let mut scratch = Vec::new();
+    let (mut worst, mut seen) = (0.0f64, 0);
+    for k in 0..400 {
+        let (u, v) = (
+            f64::from(k % 20) / 20.0 - 0.5,
+            f64::from(k / 20) / 20.0 - 0.5,
+        );
+        let ray = Ray::new(DVec3::ZERO, centre + DVec3::new(2.2 * u, 2.2 * v, 0.0));
+        let Some(hit) = s
+            .geometry
+            .closest_hit(&ray, 0.0, f64::INFINITY, &mut scratch)
+        else {
+            continue;
+        };
+        let to_light = light - hit.point;
+        let truth =
+            (hit.point - centre).normalize().dot(to_light.normalize()) / to_light.length_squared();
+        if truth <= 1e-3 {
+            continue; // the terminator, where facets cast their own shadows
+        }
+        seen += 1;
+        let got = s.trace(&ray, Rgb::ONE, &mut scratch).x;
+        worst = worst.max((got - truth).abs() / truth);
+    }
+    (seen, worst)
+}
+
 /// Smooth shading: a geodesic sphere with its radial vertex normals, moved and turned,
 /// lit by one point light, is shaded with the radial direction at each hit point
 /// (Phong's interpolation of radial normals over a flat triangle gives exactly that
@@ -1066,17 +1110,6 @@ fn adaptive_supersampling_refines_edges_only() {
 #[test]
 fn vertex_normals_shade_meshes_smoothly() {
     use rt_geom::mesh::polyhedra;
-    // The same points and triangles without the normals.
-    let flat_copy = |m: &rt_geom::Mesh| {
-        let mut b = rt_geom::MeshBuilder::new();
-        for (i, &p) in m.points().iter().enumerate() {
-            b.add_point(i, p).unwrap();
-        }
-        for t in 0..m.triangle_count() {
-            b.add_triangle(m.triangle(t)).unwrap();
-        }
-        b.build().unwrap()
-    };
     let smooth = polyhedra::icosphere(DVec3::ZERO, 1.0, 2)
         .unwrap()
         .build()
@@ -1103,38 +1136,14 @@ fn vertex_normals_shade_meshes_smoothly() {
         )
     };
     let (smooth_scene, flat_scene) = (lit(smooth), lit(flat));
-    let mut scratch = Vec::new();
-    let (mut worst_smooth, mut worst_flat, mut seen) = (0.0f64, 0.0f64, 0);
-    for k in 0..400 {
-        let (u, v) = (
-            f64::from(k % 20) / 20.0 - 0.5,
-            f64::from(k / 20) / 20.0 - 0.5,
-        );
-        let ray = Ray::new(DVec3::ZERO, centre + DVec3::new(2.2 * u, 2.2 * v, 0.0));
-        let Some(hit) = smooth_scene
-            .geometry
-            .closest_hit(&ray, 0.0, f64::INFINITY, &mut scratch)
-        else {
-            continue;
-        };
-        let to_light = light - hit.point;
-        let truth =
-            (hit.point - centre).normalize().dot(to_light.normalize()) / to_light.length_squared();
-        if truth <= 1e-3 {
-            continue; // the terminator, where facets cast their own shadows
-        }
-        seen += 1;
-        let got = |s: &Scene, scratch: &mut Vec<Hit>| s.trace(&ray, Rgb::ONE, scratch).x;
-        let smooth_off = (got(&smooth_scene, &mut scratch) - truth).abs() / truth;
-        let flat_off = (got(&flat_scene, &mut scratch) - truth).abs() / truth;
-        worst_smooth = worst_smooth.max(smooth_off);
-        worst_flat = worst_flat.max(flat_off);
-    }
+    let (seen, worst_smooth) = radial_shading_error(&smooth_scene, centre, light);
+    let (_, worst_flat) = radial_shading_error(&flat_scene, centre, light);
     assert!(seen > 100, "{seen} lit pixels");
     assert!(worst_smooth < 1e-9, "smooth: {worst_smooth}");
     assert!(worst_flat > 0.1, "flat: {worst_flat}");
 
     // Glass: the view through it of a lit floor, against a true glass ball's.
+    let mut scratch = Vec::new();
     let glass = |solid: Solid| {
         scene(
             vec![solid, half_space(DVec3::new(0.0, -1.2, 0.0), DVec3::Y, 1)],
@@ -1190,16 +1199,7 @@ fn meshes_shade_smoothly_inside_groups_and_set_operations() {
             .build()
             .unwrap(),
     );
-    let flat = {
-        let mut b = rt_geom::MeshBuilder::new();
-        for (i, &p) in smooth.points().iter().enumerate() {
-            b.add_point(i, p).unwrap();
-        }
-        for t in 0..smooth.triangle_count() {
-            b.add_triangle(smooth.triangle(t)).unwrap();
-        }
-        std::sync::Arc::new(b.build().unwrap())
-    };
+    let flat = std::sync::Arc::new(flat_copy(&smooth));
     let centre = DVec3::new(0.3, -0.2, -6.0);
     let turn = Transform::rotate_about(DVec3::ZERO, DVec3::new(1.0, 2.0, 0.5), 33.0).unwrap();
     // The smooth sphere about the origin, turned; the flat one far off, behind and
@@ -1231,7 +1231,6 @@ fn meshes_shade_smoothly_inside_groups_and_set_operations() {
         ),
     ];
     let light = DVec3::new(4.0, 5.0, 2.0);
-    let mut scratch = Vec::new();
     for (name, solid) in cases {
         let s = scene(
             vec![solid.transformed(Transform::translate(centre))],
@@ -1241,29 +1240,7 @@ fn meshes_shade_smoothly_inside_groups_and_set_operations() {
                 colour: Rgb::ONE,
             }],
         );
-        let (mut worst, mut seen) = (0.0f64, 0);
-        for k in 0..400 {
-            let (u, v) = (
-                f64::from(k % 20) / 20.0 - 0.5,
-                f64::from(k / 20) / 20.0 - 0.5,
-            );
-            let ray = Ray::new(DVec3::ZERO, centre + DVec3::new(2.2 * u, 2.2 * v, 0.0));
-            let Some(hit) = s
-                .geometry
-                .closest_hit(&ray, 0.0, f64::INFINITY, &mut scratch)
-            else {
-                continue;
-            };
-            let to_light = light - hit.point;
-            let truth = (hit.point - centre).normalize().dot(to_light.normalize())
-                / to_light.length_squared();
-            if truth <= 1e-3 {
-                continue;
-            }
-            seen += 1;
-            let got = s.trace(&ray, Rgb::ONE, &mut scratch).x;
-            worst = worst.max((got - truth).abs() / truth);
-        }
+        let (seen, worst) = radial_shading_error(&s, centre, light);
         assert!(seen > 100, "{name}: {seen} lit pixels");
         assert!(worst < 1e-9, "{name}: off by {worst}");
     }
