@@ -1095,7 +1095,22 @@ fn mutate(base: &[u8], rng: &mut Lcg) -> Vec<u8> {
 #[test]
 fn random_damage_never_panics() {
     let obj = std::fs::read(data("cube.obj")).expect("readable");
-    let mut bases: Vec<(&str, Vec<u8>)> = vec![("fuzz.obj", obj)];
+    // Texture coordinates too: per corner in OBJ (with normals, and a seam), per
+    // vertex in PLY.
+    let obj_uv = b"v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0 0 1\nvt 0 0\nvt 1 0\nvt 1 1\n\
+                   vt 0 1 0\nvt 0.5\nvn 0 0 1\nvn 0 -1 0\nf 1/1/1 2/2/1 3/3/1 4/4/1\n\
+                   f 1/5/2 5/-1/2 2/-4/2\n"
+        .to_vec();
+    let ply_uv = b"ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\n\
+                   property float z\nproperty float s\nproperty float t\nelement face 2\n\
+                   property list uchar int vertex_indices\nend_header\n0 0 0 0 0\n1 0 0 1 0\n\
+                   1 1 0 1 1\n0 1 0 0 1\n3 0 1 2\n3 0 2 3\n"
+        .to_vec();
+    let mut bases: Vec<(&str, Vec<u8>)> = vec![
+        ("fuzz.obj", obj),
+        ("fuzz.obj", obj_uv),
+        ("fuzz.ply", ply_uv),
+    ];
     for encoding in [Encoding::Ascii, Encoding::LittleEndian, Encoding::BigEndian] {
         bases.push(("fuzz.ply", write_ply(encoding, TYPES[0], true)));
         bases.push(("fuzz.ply", write_ply(encoding, TYPES[1], false)));
