@@ -176,6 +176,7 @@ impl Torus {
 
         let tangent_cosine =
             TANGENT_ULPS * f64::EPSILON * (2.0 * self.major + self.minor) / self.minor;
+        let tangent_cosine2 = tangent_cosine * tangent_cosine;
         let mut inside = false;
         // The last tangent since the last kept crossing, as (s, gradient).
         let mut tangent: Option<(f64, DVec3)> = None;
@@ -188,7 +189,9 @@ impl Torus {
         };
         for (i, root) in roots.iter().enumerate() {
             let gradient = self.implicit(o + root * d).1;
-            if !(gradient.dot(d).abs() > tangent_cosine * gradient.length()) {
+            // `|grad f . d| <= c |grad f|`, squared (no square root; NaN: a tangent).
+            let slope = gradient.dot(d);
+            if !(slope * slope > tangent_cosine2 * gradient.length_squared()) {
                 tangent = Some((root, gradient));
                 continue;
             }
