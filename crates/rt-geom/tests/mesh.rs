@@ -381,6 +381,22 @@ fn faces_report_their_tags() {
     }
 }
 
+/// Faces that all carry the same tag of their own report it, not the builder's
+/// (an OBJ file whose faces all use one MTL material).
+#[test]
+fn one_tag_for_every_face_is_kept() {
+    let mut b = unit_triangle().with_tag(99);
+    b.add_point(3, DVec3::new(1.0, 1.0, 0.0)).unwrap();
+    // `unit_triangle` added no faces; both faces get tag 7.
+    b.add_face(&[0, 1, 2], Some(7)).unwrap();
+    b.add_face(&[1, 3, 2], Some(7)).unwrap();
+    let mesh = b.build().unwrap();
+    let ray = Ray::new(DVec3::new(0.2, 0.2, 1.0), DVec3::NEG_Z);
+    assert_eq!(mesh.closest_hit(&ray, 0.0, f64::INFINITY).unwrap().tag, 7);
+    assert_eq!(mesh.triangle_tag(0), 7);
+    assert_eq!(mesh.interior_tag(), 7);
+}
+
 #[test]
 fn vertex_normals_interpolate() {
     let sphere = polyhedra::icosphere(DVec3::new(1.0, 2.0, 3.0), 2.0, 3)

@@ -438,28 +438,8 @@ fn texture(def: &Spanned<TextureDef>, base: &Path) -> Result<Texture> {
 
 /// An sRGB PNG or JPEG file as linear texels (the sRGB curve undone, IEC 61966-2-1).
 fn load_texels(path: &Path, span: Range<usize>) -> Result<Texels> {
-    let shown = path.display().to_string();
-    let img = image::open(path).map_err(|e| {
-        BuildError::new(
-            span.clone(),
-            format!("cannot read image `{shown}`: {e}"),
-            "this image file",
-        )
-    })?;
-    let rgb = img.to_rgb8();
-    let (w, h) = rgb.dimensions();
-    let linear = |c: u8| {
-        let v = f32::from(c) / 255.0;
-        if v <= 0.040_45 {
-            v / 12.92
-        } else {
-            ((v + 0.055) / 1.055).powf(2.4)
-        }
-    };
-    let data: Vec<[f32; 3]> = rgb.pixels().map(|p| p.0.map(linear)).collect();
-    Texels::new(w, h, data).ok_or_else(|| {
-        BuildError::new(span, format!("image `{shown}` is empty"), "this image file")
-    })
+    crate::texels::decode(path, &path.display().to_string())
+        .map_err(|message| BuildError::new(span, message, "this image file"))
 }
 
 /// Most sample points a sphere light may have.
@@ -946,7 +926,16 @@ impl<'a> Builder<'a> {
                 for m in &imported.materials {
                     let matte = m.diffuse.unwrap_or(Rgb::ONE);
                     debug_assert_eq!(m.tag as usize, self.materials.len());
-                    self.materials.push(Material::matte(matte));
+                    let material = Material::matte(matte);
+                    self.materials.push(match &m.diffuse_map {
+                        // The image times `Kd`, as MTL means it, placed by the mesh's
+                        // texture coordinates.
+                        Some(texels) => material.with_matte_texture(Texture::Image(ImageTexture {
+                            texels: texels.clone(),
+                            mapping: UvMapping::Mesh,
+                        })),
+                        None => material,
+                    });
                 }
                 let mesh = Arc::new(imported.mesh);
                 self.meshes.insert(key, Arc::clone(&mesh));

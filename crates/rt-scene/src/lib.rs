@@ -16,6 +16,7 @@ mod build;
 mod error;
 mod format;
 mod import;
+mod texels;
 
 pub use error::{ErrorKind, SceneError};
 pub use import::{

@@ -180,11 +180,13 @@ fn obj_with_quads_negative_numbers_normals_and_materials() {
                 name: "red".into(),
                 tag: 5,
                 diffuse: Some(DVec3::new(0.8, 0.1, 0.1)),
+                diffuse_map: None,
             },
             ImportedMaterial {
                 name: "blue".into(),
                 tag: 6,
                 diffuse: Some(DVec3::new(0.1, 0.2, 0.9)),
+                diffuse_map: None,
             },
         ]
     );

@@ -121,3 +121,103 @@ fn a_uv_mapped_image_needs_a_mesh_with_coordinates() {
         );
     }
 }
+
+/// The quad of [`QUAD_OBJ`] with a material library.
+fn quad_with_library(library: &str) -> String {
+    format!("mtllib {library}\nusemtl poster\n{QUAD_OBJ}")
+}
+
+#[test]
+fn mtl_images_are_placed_by_the_mesh_coordinates() {
+    let dir = tempfile::tempdir().expect("temporary folder");
+    write_image(dir.path());
+    std::fs::write(dir.path().join("quad.obj"), quad_with_library("quad.mtl")).unwrap();
+    // The image times `Kd`; a second material naming the same image shares it.
+    std::fs::write(
+        dir.path().join("quad.mtl"),
+        "newmtl poster\nKd 0.5 1 1\nmap_Kd halves.png\nnewmtl other\nmap_Kd halves.png\n",
+    )
+    .unwrap();
+    let path = dir.path().join("mtl.toml");
+    // No `material`: the MTL file's apply.
+    std::fs::write(
+        &path,
+        "version = 1\n[[objects]]\nmesh = { file = \"quad.obj\" }\n\
+         transform = [{ translate = [-0.5, -0.5, -3] }]\n",
+    )
+    .unwrap();
+    let loaded = rt_scene::load(&path).unwrap_or_else(|e| panic!("{e}"));
+    let at = |x: f64| colour_towards(&loaded, DVec3::new(x, 0.0, -3.0));
+    let close = |a: Rgb, b: Rgb| (a - b).abs().max_element() < 1e-6;
+    assert!(close(at(-0.25), Rgb::Z), "{}", at(-0.25));
+    assert!(close(at(0.25), Rgb::new(0.5, 0.0, 0.0)), "{}", at(0.25));
+}
+
+#[test]
+fn missing_mtl_images_are_skipped() {
+    let dir = tempfile::tempdir().expect("temporary folder");
+    std::fs::write(dir.path().join("quad.obj"), quad_with_library("quad.mtl")).unwrap();
+    std::fs::write(
+        dir.path().join("quad.mtl"),
+        "newmtl poster\nKd 0.5 0.25 1\nmap_Kd missing.png\n",
+    )
+    .unwrap();
+    let path = dir.path().join("mtl.toml");
+    std::fs::write(
+        &path,
+        "version = 1\n[[objects]]\nmesh = { file = \"quad.obj\" }\n",
+    )
+    .unwrap();
+    let loaded = rt_scene::load(&path).unwrap_or_else(|e| panic!("{e}"));
+    let materials = &loaded.scene.materials;
+    let poster = materials.last().expect("the MTL material");
+    assert_eq!(poster.matte, Rgb::new(0.5, 0.25, 1.0));
+    assert!(poster.matte_texture.is_none());
+}
+
+#[test]
+fn bad_mtl_images_are_located_in_the_library() {
+    let dir = tempfile::tempdir().expect("temporary folder");
+    write_image(dir.path());
+    std::fs::write(dir.path().join("quad.obj"), quad_with_library("quad.mtl")).unwrap();
+    let path = dir.path().join("mtl.toml");
+    std::fs::write(
+        &path,
+        "version = 1\n[[objects]]\nmesh = { file = \"quad.obj\" }\n",
+    )
+    .unwrap();
+    // A file that is there but is no image.
+    std::fs::write(dir.path().join("broken.png"), b"not a png").unwrap();
+    for (mtl, line_column, says) in [
+        (
+            "newmtl poster\nKd 1 1 1\nmap_Kd broken.png\n",
+            (3, 8),
+            "cannot read image",
+        ),
+        (
+            "newmtl poster\nmap_Kd -s 2 2 1 halves.png\n",
+            (2, 8),
+            "option `-s` is not read",
+        ),
+        (
+            "newmtl poster\nmap_Kd\n",
+            (2, 1),
+            "needs an image file name",
+        ),
+    ] {
+        std::fs::write(dir.path().join("quad.mtl"), mtl).unwrap();
+        let err = match rt_scene::load(&path) {
+            Ok(_) => panic!("{mtl}: loaded"),
+            Err(err) => err,
+        };
+        let report = format!("{err:?} {err}");
+        assert!(report.contains(says), "{mtl}: {report}");
+        // The place is in the library, under the scene's error.
+        assert!(err.to_string().contains("quad.mtl"), "{mtl}: {err}");
+        let found = err.one_line();
+        assert!(
+            found.contains(&format!("quad.mtl:{}:{}", line_column.0, line_column.1)),
+            "{mtl}: {found}"
+        );
+    }
+}

@@ -166,7 +166,11 @@ impl Mesh {
             compact,
             planes,
         } = parts;
-        // One tag for all: keep none per triangle.
+        // One tag for all: keep none per triangle, and that one as the mesh's.
+        let tag = match &tags {
+            Some(t) if t.iter().all(|&x| x == t[0]) => t[0],
+            _ => tag,
+        };
         let tags = tags.filter(|t| t.iter().any(|&x| x != t[0]));
         let closed = is_closed(&triangles);
         // Triangles are still in the order faces were added: the first is face 0's.

@@ -183,6 +183,9 @@ pub struct ImportedMaterial {
     /// Its diffuse colour (`Kd`, each component in `0..=1`), if a loaded MTL file
     /// gives one.
     pub diffuse: Option<Rgb>,
+    /// Its diffuse image (`map_Kd`), decoded, if the MTL file names one: to be placed
+    /// by the mesh's texture coordinates.
+    pub diffuse_map: Option<rt_optics::texture::Texels>,
 }
 
 /// Reads the mesh file at `path` (its format from its name, see [`MeshFormat`]). An

@@ -21,9 +21,13 @@
 //! skipped in silence would shift every later vertex number. `#` starts a comment
 //! anywhere on a line; line continuation with `\` is not supported.
 //!
-//! From MTL files: `newmtl` and the diffuse colour `Kd r g b` (or `Kd r`, meaning
-//! grey; each component in `0..=1`). `Ka`, `Ks`, `Ke`, `Tf`, `Ns`, `Ni`, `d`, `Tr` and
-//! `illum` are checked and skipped; texture maps and other statements are skipped.
+//! From MTL files: `newmtl`, the diffuse colour `Kd r g b` (or `Kd r`, meaning
+//! grey; each component in `0..=1`) and the diffuse image `map_Kd FILE` (PNG or
+//! JPEG, relative to the MTL file's folder, decoded once however many materials name
+//! it; skipped if it does not exist, like a missing library, an error if it exists
+//! but cannot be decoded; options such as `-s` are an error, not silently dropped). `Ka`, `Ks`, `Ke`,
+//! `Tf`, `Ns`, `Ni`, `d`, `Tr` and `illum` are checked and skipped; other texture
+//! maps and statements are skipped.
 //! Of two materials with one name, the first read wins.
 
 use super::{
@@ -34,6 +38,7 @@ use crate::SceneError;
 use rt_geom::SurfaceTag;
 use rt_math::{DVec2, DVec3};
 use rt_optics::Rgb;
+use rt_optics::texture::Texels;
 use std::collections::HashMap;
 use std::ops::Range;
 use std::path::{Path, PathBuf};
@@ -618,8 +623,10 @@ fn no_such(
 fn load_libraries(
     libraries: &[(Range<usize>, &str)],
     file: &Source,
-) -> Result<HashMap<String, Option<Rgb>>, Problem> {
+) -> Result<HashMap<String, LibraryMaterial>, Problem> {
     let mut found = HashMap::new();
+    // Images by path, each decoded once however many materials use it.
+    let mut images: HashMap<PathBuf, Texels> = HashMap::new();
     let Some(folder) = file.folder else {
         return Ok(found);
     };
@@ -645,8 +652,50 @@ fn load_libraries(
             Ok(m) => m,
             Err(problem) => return Err(Problem::Done(problem.into_error(&shown, text))),
         };
-        for (name, diffuse) in materials {
-            found.entry(name).or_insert(diffuse);
+        // `map_Kd` files are relative to the library's folder.
+        let lib_path = folder.join(lib);
+        let lib_folder = lib_path.parent().unwrap_or(folder);
+        let shown_folder = Path::new(&shown).parent().map(Path::to_path_buf);
+        for entry in materials {
+            if found.contains_key(&entry.name) {
+                continue;
+            }
+            let diffuse_map = match &entry.diffuse_map {
+                None => None,
+                // An image that is not there is skipped, as a missing library is
+                // (scanned and downloaded models often lack theirs): the material
+                // keeps its colour.
+                Some((image, _)) if !lib_folder.join(image).exists() => None,
+                Some((image, span)) => {
+                    let path = lib_folder.join(image);
+                    let texels = match images.get(&path) {
+                        Some(texels) => texels.clone(),
+                        None => {
+                            let image_shown = shown_folder
+                                .as_ref()
+                                .map_or_else(|| PathBuf::from(image), |f| f.join(image));
+                            let texels =
+                                crate::texels::decode(&path, &image_shown.display().to_string())
+                                    .map_err(|message| {
+                                        Problem::Done(
+                                            Problem::at(span.clone(), message, "this image file")
+                                                .into_error(&shown, text.clone()),
+                                        )
+                                    })?;
+                            images.insert(path, texels.clone());
+                            texels
+                        }
+                    };
+                    Some(texels)
+                }
+            };
+            found.insert(
+                entry.name,
+                LibraryMaterial {
+                    diffuse: entry.diffuse,
+                    diffuse_map,
+                },
+            );
         }
     }
     Ok(found)
@@ -655,7 +704,7 @@ fn load_libraries(
 /// The tag of each material `usemtl` names (by index), and the materials that got one.
 fn assign_tags(
     names: &[&str],
-    library: &HashMap<String, Option<Rgb>>,
+    library: &HashMap<String, LibraryMaterial>,
     options: &ImportOptions,
 ) -> Result<(Vec<Option<SurfaceTag>>, Vec<ImportedMaterial>), Problem> {
     let mut materials = Vec::new();
@@ -681,7 +730,8 @@ fn assign_tags(
             materials.push(ImportedMaterial {
                 name: name.to_owned(),
                 tag,
-                diffuse: defined.copied().flatten(),
+                diffuse: defined.and_then(|m| m.diffuse),
+                diffuse_map: defined.and_then(|m| m.diffuse_map.clone()),
             });
         }
         tags.push(tag);
@@ -689,9 +739,24 @@ fn assign_tags(
     Ok((tags, materials))
 }
 
+/// A material of an MTL file as read: its diffuse colour and image, the image's file
+/// name with where it is written.
+struct MtlEntry {
+    name: String,
+    diffuse: Option<Rgb>,
+    diffuse_map: Option<(String, Range<usize>)>,
+}
+
+/// What a material library gives a material: its diffuse colour and image.
+#[derive(Clone, Default)]
+struct LibraryMaterial {
+    diffuse: Option<Rgb>,
+    diffuse_map: Option<Texels>,
+}
+
 /// The materials of an MTL file and their diffuse colours, in file order.
-fn parse_mtl(text: &str) -> Result<Vec<(String, Option<Rgb>)>, Problem> {
-    let mut out: Vec<(String, Option<Rgb>)> = Vec::new();
+fn parse_mtl(text: &str) -> Result<Vec<MtlEntry>, Problem> {
+    let mut out: Vec<MtlEntry> = Vec::new();
     for (at, line) in lines(text) {
         let line = line.find('#').map_or(line, |i| &line[..i]);
         let mut ws = words(line, at);
@@ -703,10 +768,14 @@ fn parse_mtl(text: &str) -> Result<Vec<(String, Option<Rgb>)>, Problem> {
             let Some((name, _)) = rest(line, at, kw.end) else {
                 return Err(Problem::at(kw, "`newmtl` needs a material name", "no name"));
             };
-            out.push((name.to_owned(), None));
+            out.push(MtlEntry {
+                name: name.to_owned(),
+                diffuse: None,
+                diffuse_map: None,
+            });
             continue;
         }
-        let Some((_, diffuse)) = out.last_mut() else {
+        let Some(entry) = out.last_mut() else {
             return Err(Problem::at(
                 kw,
                 format!("`{}` comes before any `newmtl`", shorten(keyword)),
@@ -715,7 +784,25 @@ fn parse_mtl(text: &str) -> Result<Vec<(String, Option<Rgb>)>, Problem> {
             .with_help("each material starts with a line `newmtl NAME`"));
         };
         match keyword {
-            "Kd" => *diffuse = Some(colour(ws, kw, true)?),
+            "Kd" => entry.diffuse = Some(colour(ws, kw, true)?),
+            "map_Kd" => {
+                if let Some((a, w)) = ws.clone().find(|(_, w)| w.starts_with('-')) {
+                    return Err(Problem::at(
+                        span_of(a, w),
+                        format!("`map_Kd` option `{}` is not read", shorten(w)),
+                        "an option",
+                    )
+                    .with_help("give `map_Kd` the image's file name alone"));
+                }
+                let Some((file, span)) = rest(line, at, kw.end) else {
+                    return Err(Problem::at(
+                        kw,
+                        "`map_Kd` needs an image file name",
+                        "no file",
+                    ));
+                };
+                entry.diffuse_map = Some((file.to_owned(), span));
+            }
             "Ka" | "Ks" | "Ke" | "Tf" => {
                 colour(ws, kw, false)?;
             }
