@@ -326,9 +326,13 @@ impl Builder<'_> {
             .into_par_iter()
             .flatten()
             .map(|(prims, run)| {
+                // Sized as the whole tree's is (a node per about five primitives),
+                // so that growing by doubling does not hold up to twice the room.
+                let mut nodes = Vec::with_capacity(run.len() / 5 + 1);
+                nodes.push(CwBvhNode::default());
                 let mut sub = Builder {
                     prims,
-                    nodes: vec![CwBvhNode::default()],
+                    nodes,
                     order: Vec::with_capacity(run.len()),
                     parallel_subtrees: self.parallel_subtrees,
                 };
