@@ -237,6 +237,8 @@ fn bench(args: &[String]) -> Result<(), String> {
         "{:<16} {:>11} {:>11} {:>11} {:>11} {:>8}",
         "scene", "1t min", "1t median", "2t min", "2t median", "1t/2t"
     );
+    // Sums of the columns, for the whole set.
+    let mut totals = [0.0f64; 4];
     for scene in &scenes {
         let out = out_dir.join(format!("{scene}.png"));
         // One warm-up run each so the file cache and CPU clocks settle.
@@ -255,6 +257,21 @@ fn bench(args: &[String]) -> Result<(), String> {
             med1 * 1e3,
             min2 * 1e3,
             med2 * 1e3,
+            med1 / med2
+        );
+        for (total, x) in totals.iter_mut().zip([min1, med1, min2, med2]) {
+            *total += x;
+        }
+    }
+    if scenes.len() > 1 {
+        let [min1, med1, min2, med2] = totals;
+        println!(
+            "{:<16} {:>10.3}s {:>10.3}s {:>10.3}s {:>10.3}s {:>8.2}",
+            "total",
+            min1,
+            med1,
+            min2,
+            med2,
             med1 / med2
         );
     }
