@@ -122,30 +122,32 @@ fn a_uv_mapped_image_needs_a_mesh_with_coordinates() {
     }
 }
 
-/// The quad of [`QUAD_OBJ`] with a material library.
-fn quad_with_library(library: &str) -> String {
-    format!("mtllib {library}\nusemtl poster\n{QUAD_OBJ}")
-}
-
-#[test]
-fn mtl_images_are_placed_by_the_mesh_coordinates() {
-    let dir = tempfile::tempdir().expect("temporary folder");
-    write_image(dir.path());
-    std::fs::write(dir.path().join("quad.obj"), quad_with_library("quad.mtl")).unwrap();
-    // The image times `Kd`; a second material naming the same image shares it.
-    std::fs::write(
-        dir.path().join("quad.mtl"),
-        "newmtl poster\nKd 0.5 1 1\nmap_Kd halves.png\nnewmtl other\nmap_Kd halves.png\n",
-    )
-    .unwrap();
-    let path = dir.path().join("mtl.toml");
-    // No `material`: the MTL file's apply.
+/// Writes into `dir` the quad of [`QUAD_OBJ`] using material `poster` of the
+/// library `mtl`, and a scene of it without a `material` (so the library's applies),
+/// 3 units in front of the eye; returns the scene's path.
+fn mtl_scene(dir: &Path, mtl: &str) -> std::path::PathBuf {
+    let obj = format!("mtllib quad.mtl\nusemtl poster\n{QUAD_OBJ}");
+    std::fs::write(dir.join("quad.obj"), obj).unwrap();
+    std::fs::write(dir.join("quad.mtl"), mtl).unwrap();
+    let path = dir.join("mtl.toml");
     std::fs::write(
         &path,
         "version = 1\n[[objects]]\nmesh = { file = \"quad.obj\" }\n\
          transform = [{ translate = [-0.5, -0.5, -3] }]\n",
     )
     .unwrap();
+    path
+}
+
+#[test]
+fn mtl_images_are_placed_by_the_mesh_coordinates() {
+    let dir = tempfile::tempdir().expect("temporary folder");
+    write_image(dir.path());
+    // The image times `Kd`; a second material naming the same image shares it.
+    let path = mtl_scene(
+        dir.path(),
+        "newmtl poster\nKd 0.5 1 1\nmap_Kd halves.png\nnewmtl other\nmap_Kd halves.png\n",
+    );
     let loaded = rt_scene::load(&path).unwrap_or_else(|e| panic!("{e}"));
     let at = |x: f64| colour_towards(&loaded, DVec3::new(x, 0.0, -3.0));
     let close = |a: Rgb, b: Rgb| (a - b).abs().max_element() < 1e-6;
@@ -156,18 +158,10 @@ fn mtl_images_are_placed_by_the_mesh_coordinates() {
 #[test]
 fn missing_mtl_images_are_skipped() {
     let dir = tempfile::tempdir().expect("temporary folder");
-    std::fs::write(dir.path().join("quad.obj"), quad_with_library("quad.mtl")).unwrap();
-    std::fs::write(
-        dir.path().join("quad.mtl"),
+    let path = mtl_scene(
+        dir.path(),
         "newmtl poster\nKd 0.5 0.25 1\nmap_Kd missing.png\n",
-    )
-    .unwrap();
-    let path = dir.path().join("mtl.toml");
-    std::fs::write(
-        &path,
-        "version = 1\n[[objects]]\nmesh = { file = \"quad.obj\" }\n",
-    )
-    .unwrap();
+    );
     let loaded = rt_scene::load(&path).unwrap_or_else(|e| panic!("{e}"));
     let materials = &loaded.scene.materials;
     let poster = materials.last().expect("the MTL material");
@@ -179,13 +173,6 @@ fn missing_mtl_images_are_skipped() {
 fn bad_mtl_images_are_located_in_the_library() {
     let dir = tempfile::tempdir().expect("temporary folder");
     write_image(dir.path());
-    std::fs::write(dir.path().join("quad.obj"), quad_with_library("quad.mtl")).unwrap();
-    let path = dir.path().join("mtl.toml");
-    std::fs::write(
-        &path,
-        "version = 1\n[[objects]]\nmesh = { file = \"quad.obj\" }\n",
-    )
-    .unwrap();
     // A file that is there but is no image.
     std::fs::write(dir.path().join("broken.png"), b"not a png").unwrap();
     for (mtl, line_column, says) in [
@@ -205,7 +192,7 @@ fn bad_mtl_images_are_located_in_the_library() {
             "needs an image file name",
         ),
     ] {
-        std::fs::write(dir.path().join("quad.mtl"), mtl).unwrap();
+        let path = mtl_scene(dir.path(), mtl);
         let err = match rt_scene::load(&path) {
             Ok(_) => panic!("{mtl}: loaded"),
             Err(err) => err,
