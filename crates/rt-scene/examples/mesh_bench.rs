@@ -149,15 +149,6 @@ fn main() {
     }
     let (mesh, import_time, peak) = import_measured(&path, false);
     let n = mesh.triangle_count();
-    println!(
-        "  without a choice, a mesh of this size is built {} (compact from {} triangles)",
-        if n >= rt_geom::mesh::COMPACT_FROM {
-            "compact"
-        } else {
-            "in the fast layout"
-        },
-        rt_geom::mesh::COMPACT_FROM
-    );
     // Build time alone: rebuild from the mesh's own points and triangles with our
     // builder and with obvhs's, at 1 and 2 threads (obvhs's PLOC runs on the rayon pool
     // where it can); the best of three runs each.
@@ -232,6 +223,15 @@ fn main() {
         build_times[1].as_secs_f64(),
         build_times[2].as_secs_f64(),
         build_times[3].as_secs_f64()
+    );
+    println!(
+        "  without a choice, a mesh of this size is built {} (compact from {} triangles)",
+        if n >= rt_geom::mesh::COMPACT_FROM {
+            "compact"
+        } else {
+            "in the fast layout"
+        },
+        rt_geom::mesh::COMPACT_FROM
     );
     for (name, rays) in &sets {
         for threads in [1, 2] {
