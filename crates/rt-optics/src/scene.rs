@@ -255,6 +255,7 @@ impl Scene {
         scratch: &mut Vec<Hit>,
     ) -> Rgb {
         let material = self.material(hit);
+        let mesh_uv = self.mesh_uv(material, hit);
         let mut colour = Rgb::ZERO;
         // Smooth shading: a mesh's interpolated vertex normal, where it has them.
         let shading = self.geometry.shading_normal(hit);
@@ -272,7 +273,7 @@ impl Scene {
                 &smoothed
             };
             colour += material.opacity
-                * material.matte_at(hit, self.mesh_uv(material, hit))
+                * material.matte_at(hit, mesh_uv)
                 * intensity
                 * self.direct_light(lit, scratch);
         }
@@ -280,11 +281,11 @@ impl Scene {
             // Opaque matte: no secondary rays (and no cost for them).
             return colour;
         }
-        let mut bounce = self.bounce_about(ray, hit, shading, medium_ior);
+        let mut bounce = self.bounce_about(ray, hit, shading, medium_ior, mesh_uv);
         if shading != hit.normal && !bounce.keeps_sides(ray.dir, hit.normal) {
             // The shading normal tipped a ray through the surface: bend and mirror
             // about the true one.
-            bounce = self.bounce(ray, hit, medium_ior);
+            bounce = self.bounce_about(ray, hit, hit.normal, medium_ior, mesh_uv);
         }
         if let Some(refraction) = bounce.refracted {
             colour += self.trace_from(
@@ -324,13 +325,23 @@ impl Scene {
     ///   `Rp = ((n1 cos θt - n2 cos θi) / (n1 cos θt + n2 cos θi))²`; at normal
     ///   incidence both are `((n1 - n2) / (n1 + n2))²`.
     pub fn bounce(&self, ray: &Ray, hit: &Hit, medium_ior: f64) -> Bounce {
-        self.bounce_about(ray, hit, hit.normal, medium_ior)
+        let mesh_uv = self.mesh_uv(self.material(hit), hit);
+        self.bounce_about(ray, hit, hit.normal, medium_ior, mesh_uv)
     }
 
     /// [`Scene::bounce`] with the directions taken about the unit normal `n` (a
     /// shading normal on the side of `hit.normal`); rays still start off the surface
     /// by `hit.normal`.
-    fn bounce_about(&self, ray: &Ray, hit: &Hit, n: DVec3, medium_ior: f64) -> Bounce {
+    /// `mesh_uv` are the hit's mesh texture coordinates for the gloss texture (see
+    /// [`Scene::mesh_uv`]).
+    fn bounce_about(
+        &self,
+        ray: &Ray,
+        hit: &Hit,
+        n: DVec3,
+        medium_ior: f64,
+        mesh_uv: Option<DVec2>,
+    ) -> Bounce {
         let material = self.material(hit);
         let d = ray.dir.normalize();
         let geometric = hit.normal;
@@ -368,7 +379,7 @@ impl Scene {
         Bounce {
             reflected,
             reflected_weight: Rgb::splat(transparency * reflectance)
-                + material.opacity * material.gloss_at(hit, self.mesh_uv(material, hit)),
+                + material.opacity * material.gloss_at(hit, mesh_uv),
             refracted,
             reflectance,
         }

@@ -211,11 +211,13 @@ pub struct MeshBuilder {
     /// The face of each triangle; empty while every face is one triangle.
     triangle_faces: Vec<u32>,
     triangle_tags: Vec<Option<SurfaceTag>>,
-    /// Texture coordinates per triangle corner; empty until the first face with
-    /// them (NaN for triangles of faces without).
+    /// Texture coordinates per triangle corner, while every face so far has them
+    /// (once a face has none, any that do make the build fail, so they are not kept).
     triangle_uvs: Vec<[DVec2; 3]>,
     /// The first face added without texture coordinates.
     first_face_without_uvs: Option<usize>,
+    /// True once a face was added with texture coordinates.
+    any_uvs: bool,
     face_count: usize,
     tag: SurfaceTag,
     bvh: Option<BvhKind>,
@@ -486,13 +488,11 @@ impl MeshBuilder {
                 self.triangle_tags.resize(self.triangles.len() - 1, None);
                 self.triangle_tags.push(tag);
             }
-            if uvs.is_some() || !self.triangle_uvs.is_empty() {
-                self.triangle_uvs
-                    .resize(self.triangles.len() - 1, [DVec2::NAN; 3]);
-                self.triangle_uvs
-                    .push(uvs.map_or([DVec2::NAN; 3], |uv| [uv[0], uv[i], uv[i + 1]]));
+            if let (Some(uv), None) = (uvs, self.first_face_without_uvs) {
+                self.triangle_uvs.push([uv[0], uv[i], uv[i + 1]]);
             }
         }
+        self.any_uvs |= uvs.is_some();
         if uvs.is_none() && self.first_face_without_uvs.is_none() {
             self.first_face_without_uvs = Some(face);
         }
@@ -519,12 +519,10 @@ impl MeshBuilder {
         } else {
             Some(self.normals)
         };
-        let uvs = if self.triangle_uvs.is_empty() {
-            Vec::new()
-        } else if let Some(face) = self.first_face_without_uvs {
-            return Err(MeshError::MissingUvs { face });
-        } else {
-            self.triangle_uvs
+        let uvs = match (self.any_uvs, self.first_face_without_uvs) {
+            (false, _) => Vec::new(),
+            (true, Some(face)) => return Err(MeshError::MissingUvs { face }),
+            (true, None) => self.triangle_uvs,
         };
         let tags = if self.triangle_tags.is_empty() {
             None
