@@ -8,7 +8,7 @@
 
 use crate::bvh::{Bvh, BvhKind};
 use crate::hit::NO_SOLID;
-use crate::{Aabb, Escape, Hit, Solid, SurfaceTag};
+use crate::{Aabb, Escape, Hit, Shape, Solid, Sphere, SurfaceTag};
 use rt_math::{DVec3, Ray};
 
 /// Where a ray starts: on the surface of one of an aggregate's solids (a shadow,
@@ -192,31 +192,92 @@ impl Aggregate {
         };
         let mut best: Option<Hit> = None;
         let mut t_far = t_max;
-        let mut consider = |i: usize, solid: &Solid, t_limit: f64| {
-            if i == skip {
-                return None;
-            }
-            let mut hit = solid.closest_hit(ray, t_min, t_limit.min(t_far), scratch)?;
-            hit.solid = i as u32;
-            t_far = hit.t;
-            best = Some(hit);
-            Some(hit.t)
-        };
-        match &self.bvh {
-            Some(bvh) => bvh.closest_hit(ray, t_min, t_max, |i, t_limit| {
-                consider(i, &self.bounded[i], t_limit)
-            }),
-            None => {
-                for (i, solid) in self.bounded.iter().enumerate() {
-                    consider(i, solid, f64::INFINITY);
+        if let Some(bvh) = &self.bvh {
+            bvh.closest_hit(ray, t_min, t_max, |i, t_limit| {
+                if i == skip {
+                    return None;
                 }
-            }
+                let mut hit =
+                    self.bounded[i].closest_hit(ray, t_min, t_limit.min(t_far), scratch)?;
+                hit.solid = i as u32;
+                t_far = hit.t;
+                best = Some(hit);
+                Some(hit.t)
+            });
+        } else {
+            self.scan_closest(
+                &self.bounded,
+                0,
+                skip,
+                ray,
+                t_min,
+                (&mut best, &mut t_far),
+                scratch,
+            );
         }
         let offset = self.bounded.len();
-        for (i, solid) in self.unbounded.iter().enumerate() {
-            consider(offset + i, solid, f64::INFINITY);
-        }
+        self.scan_closest(
+            &self.unbounded,
+            offset,
+            skip,
+            ray,
+            t_min,
+            (&mut best, &mut t_far),
+            scratch,
+        );
         best
+    }
+
+    /// The closest-hit query over a list of solids numbered from `first`, but for solid
+    /// `skip`, improving on `nearest` (the best hit so far and its `t`, or `t_max`).
+    ///
+    /// A bare sphere (the commonest solid of a small scene) is asked for its nearest
+    /// parameter alone, and its hit record is built only if it is still the nearest
+    /// at the end: a record for every sphere a ray passes through would be work
+    /// thrown away. The hits, and the fixed order that settles ties, are those of a
+    /// plain scan.
+    #[allow(clippy::too_many_arguments)]
+    #[inline]
+    fn scan_closest(
+        &self,
+        solids: &[Solid],
+        first: usize,
+        skip: usize,
+        ray: &Ray,
+        t_min: f64,
+        nearest: (&mut Option<Hit>, &mut f64),
+        scratch: &mut Vec<Hit>,
+    ) {
+        let (best, t_far) = nearest;
+        // The sphere that is the nearest so far, if one is: (number, sphere, tag,
+        // entering); its `t` is `t_far`.
+        let mut ball: Option<(usize, &Sphere, SurfaceTag, bool)> = None;
+        for (k, solid) in solids.iter().enumerate() {
+            let i = first + k;
+            if i == skip {
+                continue;
+            }
+            if let Solid::Leaf {
+                shape: Shape::Sphere(sphere),
+                tag,
+            } = solid
+            {
+                if let Some((t, entering)) = sphere.nearest(ray, t_min, *t_far) {
+                    *t_far = t;
+                    ball = Some((i, sphere, *tag, entering));
+                }
+            } else if let Some(mut hit) = solid.closest_hit(ray, t_min, *t_far, scratch) {
+                hit.solid = i as u32;
+                *t_far = hit.t;
+                *best = Some(hit);
+                ball = None;
+            }
+        }
+        if let Some((i, sphere, tag, entering)) = ball {
+            let mut hit = sphere.hit_at(ray, *t_far, entering, tag);
+            hit.solid = i as u32;
+            *best = Some(hit);
+        }
     }
 
     /// True if any surface crosses the ray with `t_min < t < t_max` (shadow rays).
@@ -244,7 +305,13 @@ impl Aggregate {
             |i: usize, solid: &Solid| i != skip && solid.any_hit(ray, t_min, t_max, scratch);
         let bounded = match &self.bvh {
             Some(bvh) => bvh.any_hit(ray, t_min, t_max, |i| crosses(i, &self.bounded[i])),
-            None => self.bounded.iter().enumerate().any(|(i, s)| crosses(i, s)),
+            None => self.bounded.iter().enumerate().any(|(i, s)| match s {
+                Solid::Leaf {
+                    shape: Shape::Sphere(ball),
+                    ..
+                } => i != skip && ball.any_hit(ray, t_min, t_max),
+                _ => crosses(i, s),
+            }),
         };
         let offset = self.bounded.len();
         bounded
@@ -392,13 +459,77 @@ impl Aggregate {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::{Plane, Shape, Sphere};
+    use crate::{Plane, Transform};
 
     fn ball(x: f64, tag: u32) -> Solid {
         Solid::leaf(
             Shape::Sphere(Sphere::new(DVec3::new(x, 0.0, -10.0), 0.4)),
             tag,
         )
+    }
+
+    /// A small scene (scanned, no tree) of bare spheres between other solids gives the
+    /// hits of a plain scan, the full record included: a sphere's record is built
+    /// only for the nearest, whether a later solid or a later sphere supersedes it.
+    #[test]
+    fn scan_defers_sphere_records_without_changing_hits() {
+        let board = Solid::leaf(
+            Shape::Cuboid(crate::Cuboid::from_corners(
+                DVec3::new(-3.0, -1.2, -12.0),
+                DVec3::new(3.0, -0.9, -8.0),
+            )),
+            50,
+        )
+        .transformed(Transform::rotate_about(DVec3::new(0.0, -1.0, -10.0), DVec3::X, 8.0).unwrap());
+        // In front of the first ball, after it in the order.
+        let tile = Solid::leaf(
+            Shape::Cuboid(crate::Cuboid::from_corners(
+                DVec3::new(-0.4, -0.1, -6.2),
+                DVec3::new(-0.2, 0.1, -6.0),
+            )),
+            60,
+        );
+        let solids = vec![
+            ball(-0.5, 1),
+            board,
+            tile,
+            ball(0.0, 2),
+            Solid::leaf(
+                Shape::Sphere(Sphere::new(DVec3::new(0.2, 0.1, -10.3), 0.5)),
+                3,
+            ),
+            Solid::leaf(
+                Shape::Plane(Plane::through(DVec3::new(0.0, -2.0, 0.0), DVec3::Y)),
+                99,
+            ),
+        ];
+        let scene = Aggregate::new(solids.clone());
+        assert!(scene.bvh.is_none());
+        let mut scratch = Vec::new();
+        let mut kinds = std::collections::BTreeSet::new();
+        for k in 0..4000 {
+            let x = f64::from(k % 80) * 0.025 - 1.0;
+            let y = f64::from(k / 80) * 0.03 - 1.2;
+            let ray = Ray::new(DVec3::new(0.1, 0.2, 0.0), DVec3::new(x, y, -10.0));
+            let mut scan: Option<Hit> = None;
+            for (i, solid) in solids.iter().enumerate() {
+                let limit = scan.map_or(f64::INFINITY, |h| h.t);
+                if let Some(mut hit) = solid.closest_hit(&ray, 0.0, limit, &mut scratch) {
+                    hit.solid = i as u32;
+                    scan = Some(hit);
+                }
+            }
+            let got = scene.closest_hit(&ray, 0.0, f64::INFINITY, &mut scratch);
+            assert_eq!(got, scan, "ray {k}");
+            kinds.insert(got.map(|h| h.tag));
+            let shadow = scene.any_hit(&ray, 0.0, 1.0, &mut scratch);
+            let expected = solids
+                .iter()
+                .any(|s| s.any_hit(&ray, 0.0, 1.0, &mut scratch));
+            assert_eq!(shadow, expected, "ray {k}");
+        }
+        // Every solid was the nearest somewhere, and some rays hit nothing.
+        assert_eq!(kinds.len(), 7, "{kinds:?}");
     }
 
     /// The tree gives the same hits as a scan, for a row of spheres and a floor.

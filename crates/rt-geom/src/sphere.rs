@@ -72,9 +72,23 @@ impl Sphere {
     /// The nearest crossing with `t_min < t < t_max`.
     #[inline]
     pub fn closest_hit(&self, ray: &Ray, t_min: f64, t_max: f64, tag: SurfaceTag) -> Option<Hit> {
-        let (t, entering) = nearest_of_pair(self.crossings(ray)?, |t| *t, t_min, t_max)?;
+        let (t, entering) = self.nearest(ray, t_min, t_max)?;
+        Some(self.hit_at(ray, t, entering, tag))
+    }
+
+    /// The parameter of the nearest crossing with `t_min < t < t_max`, and whether the
+    /// ray enters there: [`Sphere::closest_hit`] without its hit record, for a caller
+    /// that compares several shapes and builds the record of the nearest only.
+    #[inline]
+    pub fn nearest(&self, ray: &Ray, t_min: f64, t_max: f64) -> Option<(f64, bool)> {
+        nearest_of_pair(self.crossings(ray)?, |t| *t, t_min, t_max)
+    }
+
+    /// The hit record of the crossing at `t` that [`Sphere::nearest`] found.
+    #[inline]
+    pub fn hit_at(&self, ray: &Ray, t: f64, entering: bool, tag: SurfaceTag) -> Hit {
         let point = ray.at(t);
-        Some(Hit::leaf(t, point, self.normal_at(point), entering, tag))
+        Hit::leaf(t, point, self.normal_at(point), entering, tag)
     }
 
     /// True if the surface crosses the ray with `t_min < t < t_max` (shadow rays): the
