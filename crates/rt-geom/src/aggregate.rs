@@ -60,7 +60,66 @@ pub struct Aggregate {
     /// Per solid: true if a mesh in it has vertex normals, which
     /// [`Aggregate::shading_normal`] interpolates.
     smooth: Vec<bool>,
+    /// Per solid: the ball near it in which every other solid's answer to
+    /// [`Solid::tag_at`] is the same, with the innermost of those answers (see
+    /// [`Aggregate::tag_near`]); `None` where some other surface comes near.
+    surroundings: Vec<Option<Surroundings>>,
 }
+
+/// A ball around a solid that no other solid's surface meets, so that each other
+/// solid holds all of it or none of it, and what those solids hold there.
+#[derive(Clone, Copy, Debug)]
+struct Surroundings {
+    centre: DVec3,
+    radius2: f64,
+    /// The innermost other solid holding the ball, as a [`Candidate`].
+    outer: Option<Candidate>,
+}
+
+/// A solid whose material holds a point: the volume of its box (the smaller, the
+/// further in), its number, and the tag. See [`Aggregate::tag_at`].
+#[derive(Clone, Copy, Debug)]
+struct Candidate {
+    volume: f64,
+    index: usize,
+    tag: SurfaceTag,
+}
+
+impl Candidate {
+    /// The candidate of solid number `index` if it has a material at `point`.
+    fn of(solid: &Solid, index: usize, point: DVec3) -> Option<Candidate> {
+        let tag = solid.tag_at(point)?;
+        let b = solid.bounds();
+        let extent = (b.max - b.min).max(DVec3::ZERO);
+        let volume = extent.x * extent.y * extent.z;
+        // NaN (an infinite box with a zero extent) counts as infinite.
+        let volume = if volume.is_nan() {
+            f64::INFINITY
+        } else {
+            volume
+        };
+        Some(Candidate { volume, index, tag })
+    }
+
+    /// The further in of two: the smaller volume, then the lower number.
+    fn inner(best: Option<Candidate>, other: Option<Candidate>) -> Option<Candidate> {
+        match (best, other) {
+            (Some(b), Some(o))
+                if o.volume < b.volume || (o.volume == b.volume && o.index < b.index) =>
+            {
+                Some(o)
+            }
+            (None, o) => o,
+            (b, _) => b,
+        }
+    }
+}
+
+/// The margin added to a solid's bounding ball for [`Surroundings`], relative to the
+/// size and position of the ball: far more than the step a spawned ray takes off a
+/// surface ([`crate::hit::SPAWN_OFFSET`]), so the points the tracer asks about lie
+/// inside.
+const SURROUNDINGS_MARGIN: f64 = 1e-6;
 
 /// Which solids a query from a [`Departure`] tests.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -124,6 +183,37 @@ impl Aggregate {
                     .all(|(j, other)| j == i || !other.surface_may_meet_ball(centre, radius))
             })
             .collect();
+        let surroundings = (0..all.len())
+            .map(|i| {
+                if all.len() > MAX_SOLIDS_FOR_ISOLATION {
+                    return None;
+                }
+                let (centre, radius) = all[i].bounding_ball()?;
+                let radius =
+                    radius + SURROUNDINGS_MARGIN * (1.0 + radius + centre.abs().max_element());
+                if !radius.is_finite()
+                    || all
+                        .iter()
+                        .enumerate()
+                        .any(|(j, other)| j != i && other.surface_may_meet_ball(centre, radius))
+                {
+                    return None;
+                }
+                // Each other solid answers alike anywhere in the ball: ask at the centre.
+                let outer = all
+                    .iter()
+                    .enumerate()
+                    .filter(|&(j, _)| j != i)
+                    .fold(None, |best, (j, other)| {
+                        Candidate::inner(best, Candidate::of(other, j, centre))
+                    });
+                Some(Surroundings {
+                    centre,
+                    radius2: radius * radius,
+                    outer,
+                })
+            })
+            .collect();
         let smooth = all
             .iter()
             .map(|s| {
@@ -140,6 +230,7 @@ impl Aggregate {
             escape,
             isolated,
             smooth,
+            surroundings,
         }
     }
 
@@ -410,27 +501,9 @@ impl Aggregate {
     /// tree, by a degenerate ray query at the point (every box that holds the point is
     /// visited, as for `Mesh::crossing_number`).
     pub fn tag_at(&self, point: DVec3) -> Option<SurfaceTag> {
-        let mut best: Option<(f64, usize, SurfaceTag)> = None;
+        let mut best: Option<Candidate> = None;
         let mut consider = |index: usize, solid: &Solid| {
-            let Some(tag) = solid.tag_at(point) else {
-                return;
-            };
-            let b = solid.bounds();
-            let extent = (b.max - b.min).max(DVec3::ZERO);
-            let volume = extent.x * extent.y * extent.z;
-            // NaN (an infinite box with a zero extent) counts as infinite.
-            let volume = if volume.is_nan() {
-                f64::INFINITY
-            } else {
-                volume
-            };
-            let better = match best {
-                None => true,
-                Some((v, i, _)) => volume < v || (volume == v && index < i),
-            };
-            if better {
-                best = Some((volume, index, tag));
-            }
+            best = Candidate::inner(best, Candidate::of(solid, index, point));
         };
         match &self.bvh {
             Some(bvh) => {
@@ -447,7 +520,24 @@ impl Aggregate {
         for (i, solid) in self.unbounded.iter().enumerate() {
             consider(offset + i, solid);
         }
-        best.map(|(_, _, tag)| tag)
+        best.map(|c| c.tag)
+    }
+
+    /// [`Aggregate::tag_at`] for a point near the surface of solid number `solid` (in
+    /// [`Aggregate::solids`] order, as [`Hit::solid`] names it): the same answer,
+    /// found faster where no other solid's surface comes near that solid. Each other
+    /// solid then holds all of a ball around it or none, so their answer was worked
+    /// out once, when the aggregate was made, and only `solid` itself is asked.
+    /// What a tracer asks for the medium beyond a hit.
+    pub fn tag_near(&self, solid: u32, point: DVec3) -> Option<SurfaceTag> {
+        let i = solid as usize;
+        match self.surroundings.get(i).copied().flatten() {
+            Some(around) if (point - around.centre).length_squared() <= around.radius2 => {
+                Candidate::inner(around.outer, Candidate::of(self.solid(i), i, point))
+                    .map(|c| c.tag)
+            }
+            _ => self.tag_at(point),
+        }
     }
 
     /// The box around every solid (infinite if any solid is unbounded).
@@ -530,6 +620,68 @@ mod tests {
         }
         // Every solid was the nearest somewhere, and some rays hit nothing.
         assert_eq!(kinds.len(), 7, "{kinds:?}");
+    }
+
+    /// `tag_near` answers as `tag_at` does, near every solid and far from them: a glass
+    /// ball in a water ball above a sea, a ball beside them, a torus whose hole holds
+    /// a ball (a neighbour's surface near: no shortcut), and a row of balls (a tree).
+    #[test]
+    fn tag_near_agrees_with_tag_at() {
+        let sphere =
+            |c: DVec3, r: f64, tag: u32| Solid::leaf(Shape::Sphere(Sphere::new(c, r)), tag);
+        let sea = Solid::leaf(
+            Shape::Plane(Plane::through(DVec3::new(0.0, -3.0, 0.0), DVec3::Y)),
+            9,
+        );
+        let small = vec![
+            sphere(DVec3::new(0.0, 0.0, -10.0), 0.5, 1),
+            sphere(DVec3::new(0.0, 0.0, -10.0), 2.0, 2),
+            sphere(DVec3::new(4.0, 0.0, -10.0), 1.0, 3),
+            Solid::leaf(Shape::Torus(crate::Torus::new(2.0, 0.5)), 4)
+                .transformed(Transform::translate(DVec3::new(-6.0, 0.0, -10.0))),
+            sphere(DVec3::new(-6.0, 0.0, -10.0), 0.3, 5),
+            sea,
+        ];
+        let mut row: Vec<Solid> = (0..12)
+            .map(|i| {
+                sphere(
+                    DVec3::new(f64::from(i) - 6.0, 5.0, -10.0),
+                    0.4,
+                    10 + i as u32,
+                )
+            })
+            .collect();
+        row.push(sphere(DVec3::new(0.0, 5.0, -10.0), 8.0, 30));
+        let mut rng = 0x1234_5678_9abc_def0_u64;
+        let mut uniform = || {
+            rng = rng
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            (rng >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        for solids in [small, row] {
+            let scene = Aggregate::new(solids);
+            let shortcuts = scene.surroundings.iter().filter(|s| s.is_some()).count();
+            assert!(shortcuts >= 2, "{shortcuts} solids have surroundings");
+            let mut answers = std::collections::BTreeSet::new();
+            for (i, solid) in scene.solids().enumerate() {
+                let Some((centre, radius)) = solid.bounding_ball() else {
+                    continue;
+                };
+                for _ in 0..3000 {
+                    // Points in and just around the ball, and now and then far away.
+                    let scale = if uniform() > 0.9 { 20.0 } else { 1.05 * radius };
+                    let p = centre + scale * DVec3::new(uniform(), uniform(), uniform());
+                    let expected = scene.tag_at(p);
+                    assert_eq!(scene.tag_near(i as u32, p), expected, "solid {i} at {p}");
+                    answers.insert(expected);
+                }
+            }
+            assert!(answers.len() >= 5, "{answers:?}");
+            // A solid number from no aggregate query takes the full lookup.
+            let p = DVec3::new(0.1, 0.0, -10.0);
+            assert_eq!(scene.tag_near(crate::NO_SOLID, p), scene.tag_at(p));
+        }
     }
 
     /// The tree gives the same hits as a scan, for a row of spheres and a floor.

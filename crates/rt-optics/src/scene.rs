@@ -49,7 +49,9 @@
 //! contains a point just past it (the hit point stepped off the surface by
 //! [`offset_ray_origin`], on the far side): the material of
 //! [`Aggregate::tag_at`] there (the innermost solid, so a glass ball inside a water
-//! ball works both ways), or the ambient index if no solid has a material there. One
+//! ball works both ways; found through [`Aggregate::tag_near`], which is told the
+//! hit's solid and gives the same answer faster), or the ambient index if no solid
+//! has a material there. One
 //! exception: a ray *entering* a surface where no solid with a material holds the
 //! point beyond (a complement, or an open mesh such as a scanned model with a few
 //! holes) takes the index of the surface it crossed, so a glass scan still refracts;
@@ -388,7 +390,7 @@ impl Scene {
     /// The refractive index of the medium at `past`, a point just beyond `hit`'s
     /// surface (see the module docs).
     fn medium_past(&self, hit: &Hit, past: DVec3) -> f64 {
-        match self.geometry.tag_at(past) {
+        match self.geometry.tag_near(hit.solid, past) {
             Some(tag) => self.material_of(tag).ior,
             // Entering a surface where no solid with a material holds the point beyond:
             // a complement, or an open mesh such as a scanned model with holes. Take
