@@ -64,6 +64,9 @@ pub struct Aggregate {
     /// [`Solid::tag_at`] is the same, with the innermost of those answers (see
     /// [`Aggregate::tag_near`]); `None` where some other surface comes near.
     surroundings: Vec<Option<Surroundings>>,
+    /// True if some bounded solid is a bare sphere and there is no tree: the scans
+    /// then treat spheres apart (see [`Aggregate::scan_closest`]).
+    bare_spheres: bool,
 }
 
 /// A ball around a solid that no other solid's surface meets, so that each other
@@ -214,6 +217,16 @@ impl Aggregate {
                 })
             })
             .collect();
+        let bare_spheres = bvh.is_none()
+            && bounded.iter().any(|s| {
+                matches!(
+                    s,
+                    Solid::Leaf {
+                        shape: Shape::Sphere(_),
+                        ..
+                    }
+                )
+            });
         let smooth = all
             .iter()
             .map(|s| {
@@ -231,6 +244,7 @@ impl Aggregate {
             isolated,
             smooth,
             surroundings,
+            bare_spheres,
         }
     }
 
@@ -295,6 +309,17 @@ impl Aggregate {
                 best = Some(hit);
                 Some(hit.t)
             });
+        } else if !self.bare_spheres {
+            for (i, solid) in self.bounded.iter().enumerate() {
+                if i == skip {
+                    continue;
+                }
+                if let Some(mut hit) = solid.closest_hit(ray, t_min, t_far, scratch) {
+                    hit.solid = i as u32;
+                    t_far = hit.t;
+                    best = Some(hit);
+                }
+            }
         } else {
             self.scan_closest(
                 &self.bounded,
@@ -306,16 +331,18 @@ impl Aggregate {
                 scratch,
             );
         }
+        // Unbounded solids are never spheres.
         let offset = self.bounded.len();
-        self.scan_closest(
-            &self.unbounded,
-            offset,
-            skip,
-            ray,
-            t_min,
-            (&mut best, &mut t_far),
-            scratch,
-        );
+        for (k, solid) in self.unbounded.iter().enumerate() {
+            if offset + k == skip {
+                continue;
+            }
+            if let Some(mut hit) = solid.closest_hit(ray, t_min, t_far, scratch) {
+                hit.solid = (offset + k) as u32;
+                t_far = hit.t;
+                best = Some(hit);
+            }
+        }
         best
     }
 
@@ -396,6 +423,9 @@ impl Aggregate {
             |i: usize, solid: &Solid| i != skip && solid.any_hit(ray, t_min, t_max, scratch);
         let bounded = match &self.bvh {
             Some(bvh) => bvh.any_hit(ray, t_min, t_max, |i| crosses(i, &self.bounded[i])),
+            None if !self.bare_spheres => {
+                self.bounded.iter().enumerate().any(|(i, s)| crosses(i, s))
+            }
             None => self.bounded.iter().enumerate().any(|(i, s)| match s {
                 Solid::Leaf {
                     shape: Shape::Sphere(ball),
