@@ -40,6 +40,32 @@ impl Departure {
     }
 }
 
+/// The closest-hit query over `solids`, numbered from `first`, but for solid `skip`,
+/// improving on `nearest` (the best hit so far and its `t`, or `t_max`).
+#[inline(always)]
+fn scan(
+    solids: &[Solid],
+    first: usize,
+    skip: usize,
+    ray: &Ray,
+    t_min: f64,
+    nearest: (&mut Option<Hit>, &mut f64),
+    scratch: &mut Vec<Hit>,
+) {
+    let (best, t_far) = nearest;
+    for (k, solid) in solids.iter().enumerate() {
+        let i = first + k;
+        if i == skip {
+            continue;
+        }
+        if let Some(mut hit) = solid.closest_hit(ray, t_min, *t_far, scratch) {
+            hit.solid = i as u32;
+            *t_far = hit.t;
+            *best = Some(hit);
+        }
+    }
+}
+
 /// Below this many bounded solids, a linear scan beats a tree.
 const MIN_SOLIDS_FOR_BVH: usize = 8;
 
@@ -65,7 +91,7 @@ pub struct Aggregate {
     /// [`Aggregate::tag_near`]); `None` where some other surface comes near.
     surroundings: Vec<Option<Surroundings>>,
     /// True if some bounded solid is a bare sphere and there is no tree: the scans
-    /// then treat spheres apart (see [`Aggregate::scan_closest`]).
+    /// then treat spheres apart (see [`Aggregate::scan_with_spheres`]).
     bare_spheres: bool,
 }
 
@@ -309,57 +335,31 @@ impl Aggregate {
                 best = Some(hit);
                 Some(hit.t)
             });
-        } else if !self.bare_spheres {
-            for (i, solid) in self.bounded.iter().enumerate() {
-                if i == skip {
-                    continue;
-                }
-                if let Some(mut hit) = solid.closest_hit(ray, t_min, t_far, scratch) {
-                    hit.solid = i as u32;
-                    t_far = hit.t;
-                    best = Some(hit);
-                }
-            }
+        } else if self.bare_spheres {
+            self.scan_with_spheres(skip, ray, t_min, (&mut best, &mut t_far), scratch);
         } else {
-            self.scan_closest(
-                &self.bounded,
-                0,
-                skip,
-                ray,
-                t_min,
-                (&mut best, &mut t_far),
-                scratch,
-            );
+            let nearest = (&mut best, &mut t_far);
+            scan(&self.bounded, 0, skip, ray, t_min, nearest, scratch);
         }
         // Unbounded solids are never spheres.
         let offset = self.bounded.len();
-        for (k, solid) in self.unbounded.iter().enumerate() {
-            if offset + k == skip {
-                continue;
-            }
-            if let Some(mut hit) = solid.closest_hit(ray, t_min, t_far, scratch) {
-                hit.solid = (offset + k) as u32;
-                t_far = hit.t;
-                best = Some(hit);
-            }
-        }
+        let nearest = (&mut best, &mut t_far);
+        scan(&self.unbounded, offset, skip, ray, t_min, nearest, scratch);
         best
     }
 
-    /// The closest-hit query over a list of solids numbered from `first`, but for solid
-    /// `skip`, improving on `nearest` (the best hit so far and its `t`, or `t_max`).
+    /// The closest-hit query over the bounded solids without a tree, but for solid
+    /// `skip`, improving on `nearest` (the best hit so far and its `t`, or `t_max`),
+    /// for an aggregate with bare spheres.
     ///
     /// A bare sphere (the commonest solid of a small scene) is asked for its nearest
     /// parameter alone, and its hit record is built only if it is still the nearest
     /// at the end: a record for every sphere a ray passes through would be work
     /// thrown away. The hits, and the fixed order that settles ties, are those of a
     /// plain scan.
-    #[allow(clippy::too_many_arguments)]
     #[inline]
-    fn scan_closest(
+    fn scan_with_spheres(
         &self,
-        solids: &[Solid],
-        first: usize,
         skip: usize,
         ray: &Ray,
         t_min: f64,
@@ -370,8 +370,7 @@ impl Aggregate {
         // The sphere that is the nearest so far, if one is: (number, sphere, tag,
         // entering); its `t` is `t_far`.
         let mut ball: Option<(usize, &Sphere, SurfaceTag, bool)> = None;
-        for (k, solid) in solids.iter().enumerate() {
-            let i = first + k;
+        for (i, solid) in self.bounded.iter().enumerate() {
             if i == skip {
                 continue;
             }
