@@ -95,8 +95,9 @@ impl Torus {
         (f, 4.0 * q * p - 8.0 * r2 * DVec3::new(p.x, p.y, 0.0))
     }
 
-    /// Every crossing of the ray's whole line, ascending, with entering and leaving
-    /// alternating (starting with entering) and tangents dropped.
+    /// Every crossing of the ray's line from `t_min` on (the whole line if `t_min` is
+    /// `-inf`), ascending, with entering and leaving alternating and tangents
+    /// dropped.
     ///
     /// 1. The direction is normalised and the origin moved to the line's closest
     ///    approach to the centre, `o' = o + s_c d`, `s_c = -o . d`. A line further
@@ -110,8 +111,10 @@ impl Torus {
     ///    1983; Cychosz, "Intersecting a Ray with an Elliptical Torus", Graphics Gems
     ///    II, 1991) `a^2 s^4 + 2ab s^3 + (b^2 + 2ac - 4R^2 (d_x^2 + d_y^2)) s^2 +
     ///    (2bc - 8R^2 (o_x d_x + o_y d_y)) s + c^2 - 4R^2 (o_x^2 + o_y^2)`, solved by
-    ///    [`solve_quartic_in`] within the sphere's chord and the slab (Yuksel's
-    ///    windowed search: the roots outside are never looked for).
+    ///    [`solve_quartic_in`] within the sphere's chord and the slab, and from
+    ///    `t_min` on (Yuksel's windowed search: the roots outside are never looked
+    ///    for, so a ray leaving the surface skips those behind it; where the window
+    ///    starts inside the tube, `f` there gives the starting sense).
     /// 3. Each root `s` is classified by the cosine between `d` and `grad f` there:
     ///    within rounding noise of zero ([`TANGENT_ULPS`]) it is a tangent; otherwise
     ///    it is polished ([`Torus::polish`]) and it enters where `grad f . d < 0`
@@ -164,6 +167,14 @@ impl Torus {
         // Every crossing lies in [lo, hi]: the solver looks only there (padded, so
         // that rounding cannot put a root of the surface just outside).
         let pad = 1e-9 * bound;
+        // Crossings before `t_min` are never asked for: a ray leaving the surface
+        // (shadow, reflected, refracted) need not find the roots behind it. The
+        // window then starts where the ray may be inside; `f` there says.
+        let s_min = t_min * len - s_c;
+        let clipped = s_min - pad > lo;
+        if clipped {
+            lo = s_min - pad;
+        }
         let roots = solve_quartic_in(
             a * a,
             2.0 * a * b,
@@ -177,7 +188,7 @@ impl Torus {
         let tangent_cosine =
             TANGENT_ULPS * f64::EPSILON * (2.0 * self.major + self.minor) / self.minor;
         let tangent_cosine2 = tangent_cosine * tangent_cosine;
-        let mut inside = false;
+        let mut inside = clipped && self.implicit(o + (lo - pad) * d).0 < 0.0;
         // The last tangent since the last kept crossing, as (s, gradient).
         let mut tangent: Option<(f64, DVec3)> = None;
         let mut emit = |s: f64, entering: bool, gradient: DVec3| {

@@ -150,6 +150,44 @@ proptest! {
     }
 }
 
+// The solver's window starts at `t_min` (roots behind it are never looked for): the
+// crossings past it must be the whole line's.
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(20_000))]
+
+    /// A query from `t_min` anywhere along the line (before the torus, inside the
+    /// tube, between crossings, past it, or a hair after a crossing, as a ray spawned
+    /// from the surface is) gives the whole line's crossings past `t_min`: the same
+    /// senses, and parameters to rounding.
+    #[test]
+    fn crossings_past_t_min_are_those_of_the_whole_line(
+        (torus, ray) in torus_and_ray(),
+        at in 0.0f64..1.0,
+        after_crossing in prop::option::of((0usize..4, -12.0f64..-6.0)),
+    ) {
+        let mut line = Vec::new();
+        torus.append_hits(&ray, f64::NEG_INFINITY, f64::INFINITY, 0, &mut line);
+        let size = torus.major + torus.minor;
+        let scale = (ray.origin.length() + size) / ray.dir.length();
+        let t_min = match after_crossing {
+            Some((k, exponent)) if !line.is_empty() => {
+                line[k % line.len()].t + 10f64.powf(exponent) * scale
+            }
+            _ => (at * 4.0 - 2.0) * scale,
+        };
+        let expected: Vec<&Hit> = line.iter().filter(|h| h.t > t_min).collect();
+        let mut past = Vec::new();
+        torus.append_hits(&ray, t_min, f64::INFINITY, 0, &mut past);
+        prop_assert_eq!(past.len(), expected.len(), "from {}: {:?} against {:?}", t_min, past, line);
+        for (got, want) in past.iter().zip(&expected) {
+            prop_assert_eq!(got.entering, want.entering, "from {}: {:?} against {:?}", t_min, past, line);
+            prop_assert!((got.t - want.t).abs() <= 1e-12 * scale, "from {}: {:?} against {:?}", t_min, past, line);
+        }
+        let first = torus.closest_hit(&ray, t_min, f64::INFINITY, 0);
+        prop_assert_eq!(first.map(|h| h.entering), expected.first().map(|h| h.entering));
+    }
+}
+
 /// The original program's torus(3, 1), seen along the axis and across it.
 #[test]
 fn original_torus_along_and_across_the_axis() {
