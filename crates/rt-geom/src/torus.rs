@@ -223,7 +223,9 @@ impl Torus {
         if inside {
             match tangent {
                 Some((ts, tg)) => emit(ts, false, tg),
-                None => out.len -= 1,
+                // Drop the unpaired entering crossing; there is none if the window
+                // started inside and rounding hid the way out.
+                None => out.len = out.len.saturating_sub(1),
             }
         }
         out
