@@ -131,11 +131,25 @@ impl Torus {
     #[inline]
     fn crossings(&self, ray: &Ray, t_min: f64, t_max: f64) -> Crossings {
         let mut out = Crossings::EMPTY;
+        let bound = self.major + self.minor;
+        // A line that clearly misses the bounding sphere is rejected before any
+        // square root or division: its squared distance from the centre times
+        // `|dir|^2`, `(|o|^2 - B^2) |dir|^2 - (o . dir)^2`, computed to a few ulps of
+        // its terms, is beyond a millionth of them (as for the sphere). The test
+        // below, at the closest approach, would reject it too.
+        let (o2, dd, od) = (
+            ray.origin.length_squared(),
+            ray.dir.length_squared(),
+            ray.origin.dot(ray.dir),
+        );
+        let b2 = bound * bound;
+        if (o2 - b2) * dd - od * od > 1e-6 * (o2 + b2) * dd {
+            return out;
+        }
         let len = ray.dir.length();
         let d = ray.dir / len;
         let s_c = -ray.origin.dot(d);
         let o = ray.origin + s_c * d;
-        let bound = self.major + self.minor;
         let o2 = o.length_squared();
         // The bounding sphere, and the caller's range against the sphere's chord.
         let half_chord = (bound * bound - o2).sqrt();

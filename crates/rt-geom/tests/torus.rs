@@ -188,6 +188,38 @@ proptest! {
     }
 }
 
+/// Lines in the torus's plane a hair inside and outside its outer equator (the
+/// bounding sphere's equator), from near and very far: the quick bounding-sphere
+/// rejection never drops the two crossings of one just inside, and one just outside
+/// has none.
+#[test]
+fn lines_grazing_the_bounding_sphere() {
+    let torus = Torus::new(3.0, 1.0);
+    let bound = torus.major + torus.minor;
+    for k in 0..24 {
+        let angle = f64::from(k) * 0.2618;
+        let (radial, along) = (
+            DVec3::new(angle.cos(), angle.sin(), 0.0),
+            DVec3::new(-angle.sin(), angle.cos(), 0.0),
+        );
+        for epsilon in [1e-3, 1e-5, 1e-7, 1e-9] {
+            for distance in [3.0, 1e2, 1e4, 1e6] {
+                for (side, expected) in [(-1.0, 2), (1.0, 0)] {
+                    let passing = bound * (1.0 + side * epsilon) * radial;
+                    let origin = passing - distance * bound * along;
+                    let mut hits = Vec::new();
+                    torus.append_hits(&Ray::new(origin, along), 0.0, f64::INFINITY, 0, &mut hits);
+                    assert_eq!(
+                        hits.len(),
+                        expected,
+                        "angle {angle}, epsilon {epsilon}, distance {distance}, side {side}: {hits:?}"
+                    );
+                }
+            }
+        }
+    }
+}
+
 /// The original program's torus(3, 1), seen along the axis and across it.
 #[test]
 fn original_torus_along_and_across_the_axis() {
