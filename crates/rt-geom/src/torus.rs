@@ -134,16 +134,16 @@ impl Torus {
         let bound = self.major + self.minor;
         // A line that clearly misses the bounding sphere is rejected before any
         // square root or division: its squared distance from the centre times
-        // `|dir|^2`, `(|o|^2 - B^2) |dir|^2 - (o . dir)^2`, computed to a few ulps of
-        // its terms, is beyond a millionth of them (as for the sphere). The test
-        // below, at the closest approach, would reject it too.
-        let (o2, dd, od) = (
+        // `|dir|^2`, `(|f|^2 - B^2) |dir|^2 - (f . dir)^2` with `f` the origin,
+        // computed to a few ulps of its terms, is beyond a millionth of them (as for
+        // the sphere). The test below, at the closest approach, would reject it too.
+        let (f2, dd, fd) = (
             ray.origin.length_squared(),
             ray.dir.length_squared(),
             ray.origin.dot(ray.dir),
         );
         let b2 = bound * bound;
-        if (o2 - b2) * dd - od * od > 1e-6 * (o2 + b2) * dd {
+        if (f2 - b2) * dd - fd * fd > 1e-6 * (f2 + b2) * dd {
             return out;
         }
         let len = ray.dir.length();
@@ -152,7 +152,7 @@ impl Torus {
         let o = ray.origin + s_c * d;
         let o2 = o.length_squared();
         // The bounding sphere, and the caller's range against the sphere's chord.
-        let half_chord = (bound * bound - o2).sqrt();
+        let half_chord = (b2 - o2).sqrt();
         // Within the sphere, the torus lies in the slab |z| <= S (padded for rounding):
         // a line that crosses the sphere but not the slab there (most that pass near
         // a torus seen edge-on or obliquely) misses too.
