@@ -5,9 +5,11 @@
 //! obvhs's own builder (PLOC, then a BVH2 of `2n - 1` nodes, then a conversion) needs
 //! some 250 bytes per primitive while it runs; this one needs a 28-byte record per
 //! primitive (its box and index) and its output (about 20 bytes per triangle of a
-//! mesh). On the 871k-triangle dragon it builds in 0.72 s on two threads (obvhs: 0.90
-//! s; on one thread 1.11 s against 0.93 s), and our traversal runs 2-8% faster on its
-//! trees than on obvhs's (`cargo xtask bench-meshes` measures both).
+//! mesh, built exactly to size: subtrees built in parallel go into arrays of their
+//! own, each appended and freed in turn, and no room is reserved for them before).
+//! On the 871k-triangle dragon it builds in 0.70 s on two threads (obvhs: 0.86 s; on
+//! one thread 1.09 s against 0.87 s), and our traversal runs 2-8% faster on its trees
+//! than on obvhs's (`cargo xtask bench-meshes` measures both).
 //!
 //! # The method
 //!
@@ -155,18 +157,25 @@ fn build_with(mut prims: Vec<Prim>, parallel_subtrees: usize) -> CwBvh {
     }
     let mut builder = Builder {
         prims: &mut prims,
-        // A wide node per about five primitives is typical; the vector grows if not.
-        nodes: Vec::with_capacity(n / 5 + 1),
-        order: Vec::with_capacity(n),
+        nodes: Vec::new(),
+        order: Vec::new(),
         parallel_subtrees,
     };
+    builder.reserve_for(n);
     builder.nodes.push(CwBvhNode::default());
     if n <= LEAF_MAX {
         builder.node(0, one_child(all), 1);
     } else {
         builder.build_node(0, all, 1);
     }
-    let Builder { nodes, order, .. } = builder;
+    let Builder {
+        mut nodes,
+        mut order,
+        ..
+    } = builder;
+    // The estimate of `reserve_for` is usually above the count: give the slack back.
+    nodes.shrink_to_fit();
+    order.shrink_to_fit();
     let b = all.bounds;
     CwBvh {
         nodes,
@@ -326,21 +335,24 @@ impl Builder<'_> {
             .into_par_iter()
             .flatten()
             .map(|(prims, run)| {
-                // Sized as the whole tree's is (a node per about five primitives),
-                // so that growing by doubling does not hold up to twice the room.
-                let mut nodes = Vec::with_capacity(run.len() / 5 + 1);
-                nodes.push(CwBvhNode::default());
                 let mut sub = Builder {
                     prims,
-                    nodes,
-                    order: Vec::with_capacity(run.len()),
+                    nodes: Vec::new(),
+                    order: Vec::new(),
                     parallel_subtrees: self.parallel_subtrees,
                 };
+                sub.reserve_for(run.len());
+                sub.nodes.push(CwBvhNode::default());
                 sub.build_node(0, run, depth);
                 (sub.nodes, sub.order)
             })
             .collect();
         for (k, (nodes, order)) in built.into_iter().enumerate() {
+            // Room for this subtree alone, whose arrays are freed before the next is
+            // appended, so the arrays' total stays that of the tree (see
+            // `Builder::reserve_for`).
+            self.nodes.reserve_exact(nodes.len() - 1);
+            self.order.reserve_exact(order.len());
             // Local node `j >= 1` goes to `base + j - 1`, local node 0 to its slot.
             let base = (self.nodes.len() - 1) as u32;
             let primitive_offset = self.order.len() as u32;
@@ -354,6 +366,21 @@ impl Builder<'_> {
                 }
             }
             self.order.extend_from_slice(&order);
+        }
+    }
+
+    /// Reserves the node and order arrays for a tree over `n` primitives that this
+    /// builder builds alone: a wide node per about five primitives is typical (the
+    /// vector grows if not), and reserving it all keeps growth by doubling from
+    /// holding up to twice the room. A tree that will be built in parallel reserves
+    /// nothing: its subtrees are built into arrays of their own and appended one by
+    /// one, each freed once appended (`build_in_parallel`), so room reserved here
+    /// would sit empty beside the subtrees' arrays, about 20 bytes a primitive more
+    /// at the build's memory peak.
+    fn reserve_for(&mut self, n: usize) {
+        if n < self.parallel_subtrees {
+            self.nodes.reserve_exact(n / 5 + 1);
+            self.order.reserve_exact(n);
         }
     }
 
@@ -560,7 +587,18 @@ mod tests {
             let parallel = pool(threads).install(|| build_with(prims.clone(), 1000));
             assert!(parallel.nodes == sequential.nodes, "{threads} threads");
             assert_eq!(parallel.primitive_indices, sequential.primitive_indices);
+            assert_no_slack(&parallel);
         }
+        assert_no_slack(&sequential);
+    }
+
+    /// The built arrays hold no room beyond their contents (the mesh's memory).
+    fn assert_no_slack(bvh: &CwBvh) {
+        assert_eq!(bvh.nodes.capacity(), bvh.nodes.len());
+        assert_eq!(
+            bvh.primitive_indices.capacity(),
+            bvh.primitive_indices.len()
+        );
     }
 
     #[test]

@@ -242,7 +242,7 @@ impl MeshBuilder {
     }
 
     /// Builds a compact mesh: triangles keep only their point indices, so the mesh
-    /// holds about 45 bytes per triangle (BVH included) instead of about 115, for up
+    /// holds about 40 bytes per triangle (BVH included) instead of about 110, for up
     /// to about 13% lower ray throughput, 0-4% for most ray sets measured (corner
     /// positions are then read through the indices instead of from a copy per
     /// triangle in BVH order; `cargo xtask bench-meshes` measures both). Embree's

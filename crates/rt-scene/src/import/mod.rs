@@ -118,7 +118,7 @@ pub struct ImportOptions<'a> {
     /// face numbers no longer follow the file's.
     pub skip_degenerate_faces: bool,
     /// Build a compact mesh (`Some(true)`, see `rt_geom::MeshBuilder::compact`: about
-    /// 45 instead of about 115 bytes per triangle, for somewhat lower ray throughput)
+    /// 40 instead of about 110 bytes per triangle, for somewhat lower ray throughput)
     /// or the faster layout (`Some(false)`); `None`, the default: compact from
     /// `rt_geom::mesh::COMPACT_FROM` triangles.
     pub compact: Option<bool>,
