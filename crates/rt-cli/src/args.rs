@@ -98,6 +98,12 @@ impl FrameRange {
     pub fn frames(&self) -> impl Iterator<Item = u32> {
         (self.first..=self.last).step_by(self.step as usize)
     }
+
+    /// The last frame of [`FrameRange::frames`] (`last` itself only if the steps
+    /// land on it).
+    pub fn final_frame(&self) -> u32 {
+        self.first + (self.last - self.first) / self.step * self.step
+    }
 }
 
 /// `N`, `A-B` or `A-B:STEP`.
@@ -132,6 +138,17 @@ fn parse_frames(text: &str) -> Result<FrameRange, String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_final_frame_is_the_last_the_steps_reach() {
+        for (text, last) in [("0-899", 899), ("0-905:100", 900), ("7", 7), ("3-4:5", 3)] {
+            let range = parse_frames(text).unwrap();
+            assert_eq!(range.final_frame(), last, "{text}");
+            assert_eq!(range.frames().last(), Some(last), "{text}");
+        }
+        let all = parse_frames("0-4294967295:4294967295").unwrap();
+        assert_eq!(all.final_frame(), u32::MAX);
+    }
 
     #[test]
     fn frame_ranges() {

@@ -90,10 +90,13 @@ fn render_frame(
     format: OutputFormat,
 ) -> Result<(), ExitCode> {
     let loaded = rt_scene::load_frame(&args.scene, frame).map_err(scene_error)?;
-    if let (Some(count), Some(_)) = (loaded.frames, args.frames) {
-        if frame >= count {
+    // The whole range is checked with its first frame, so that a range that runs past
+    // the scene's end renders nothing (`load_frame` rejects a frame past it).
+    if let (Some(count), Some(range)) = (loaded.frames, args.frames) {
+        let last = range.final_frame();
+        if last >= count {
             eprintln!(
-                "error: frame {frame} is past the scene's last frame ({} frames: 0 to {})",
+                "error: frame {last} is past the scene's last frame ({} frames: 0 to {})",
                 count,
                 count - 1
             );
@@ -193,6 +196,11 @@ fn scene_error(err: rt_scene::SceneError) -> ExitCode {
     let code = match err.kind() {
         ErrorKind::Io => EXIT_IO,
         ErrorKind::Invalid => EXIT_INVALID_SCENE,
+        ErrorKind::NoSuchFrame => {
+            // A frame number the scene does not have is the command line's mistake.
+            eprintln!("error: {}", err.one_line());
+            return ExitCode::from(EXIT_USAGE);
+        }
     };
     eprintln!("{:?}", Report::new(err));
     ExitCode::from(code)

@@ -253,14 +253,22 @@ fn frame_ranges_render_numbered_files_and_resume_skips_complete_ones() {
             .code(),
         Some(2)
     );
+    // A range past the end is refused before any frame of it is rendered, and a
+    // frame far past it at once (not after applying the steps four billion times).
     let mut past = vec!["--frames", "899-900"];
     past.extend(small);
-    assert_eq!(
-        render("scenes/blockmovie.toml", &pattern, &past)
-            .status
-            .code(),
-        Some(2)
+    let out = render("scenes/blockmovie.toml", &pattern, &past);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        stderr(&out).contains("frame 900 is past the scene's last frame (900 frames: 0 to 899)"),
+        "{}",
+        stderr(&out)
     );
+    assert!(!dir.path().join("f899.png").exists());
+    let mut far = vec!["--frames", "4294967295"];
+    far.extend(small);
+    let out = render("scenes/blockmovie.toml", &dir.path().join("g#.png"), &far);
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
 }
 
 /// `--adaptive C`: the same bytes for any thread count, fewer samples than full

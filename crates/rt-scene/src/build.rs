@@ -96,6 +96,31 @@ const MAX_DEPTH: i64 = 200;
 /// Most frames an animation may have.
 const MAX_FRAMES: i64 = 1_000_000;
 
+/// Checks that the scene `file` has frame `frame`: below its `[animation] frames` if
+/// it gives a valid count, else below [`MAX_FRAMES`]. Done before anything is built,
+/// because frame `f` applies every `animate` step `f` times: asked for frame 4e9, the
+/// build would take hours before any later check could object. (An invalid count is
+/// the build's to report, at its place.)
+pub(crate) fn check_frame(
+    file: &SceneFile,
+    frame: u32,
+    name: &str,
+) -> std::result::Result<(), SceneError> {
+    let count = file
+        .animation
+        .as_ref()
+        .and_then(|a| a.frames.as_ref())
+        .map(|f| *f.get_ref())
+        .filter(|&n| (1..=MAX_FRAMES).contains(&n))
+        .and_then(|n| u32::try_from(n).ok());
+    let max = MAX_FRAMES as u32;
+    if frame < count.unwrap_or(max) {
+        Ok(())
+    } else {
+        Err(SceneError::no_such_frame(name, frame, count, max))
+    }
+}
+
 /// Builds the scene described by `file`.
 pub(crate) fn build(file: &SceneFile, context: &Context<'_>) -> Result<LoadedScene> {
     if let Some(version) = &file.version {
@@ -1435,6 +1460,41 @@ fn ior(v: &Spanned<Ior>) -> Result<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn frames_past_the_animation_are_refused_before_the_build() {
+        use crate::{ErrorKind, parse_frame};
+        let src = "version = 1\n[animation]\nframes = 10\n[[objects]]\n\
+                   sphere = { center = [0, 0, -5], radius = 1 }\n\
+                   animate = [{ translate = [0, 0.1, 0] }]\n";
+        assert_eq!(parse_frame(src, "a.toml", 9).unwrap().frames, Some(10));
+        let err = parse_frame(src, "a.toml", 10).unwrap_err();
+        assert_eq!(err.kind(), ErrorKind::NoSuchFrame);
+        assert_eq!(
+            err.one_line(),
+            "a.toml: frame 10 is past the scene's last frame (10 frames: 0 to 9)"
+        );
+        // Without a count, up to the most an animation may have. Frame u32::MAX is
+        // refused at once: building it would apply the step four billion times.
+        let open = src.replace("[animation]\nframes = 10\n", "");
+        assert!(parse_frame(&open, "b.toml", 999_999).is_ok());
+        let err = parse_frame(&open, "b.toml", u32::MAX).unwrap_err();
+        assert_eq!(err.kind(), ErrorKind::NoSuchFrame);
+        assert_eq!(
+            err.one_line(),
+            "b.toml: frame 4294967295 is past the last frame an animation may have \
+             (1000000 frames: 0 to 999999)"
+        );
+        // An invalid count is the build's to report, at its place.
+        let bad = src.replace("frames = 10", "frames = 0");
+        let err = parse_frame(&bad, "c.toml", 3).unwrap_err();
+        assert_eq!(err.kind(), ErrorKind::Invalid);
+        assert!(
+            err.one_line().starts_with("c.toml:3:10: frame count 0"),
+            "{}",
+            err.one_line()
+        );
+    }
 
     #[test]
     fn edit_distance_and_suggestions() {

@@ -11,6 +11,9 @@ pub enum ErrorKind {
     Io,
     /// The file was read but is not a valid scene.
     Invalid,
+    /// The scene is valid but has no such frame: one past its `[animation] frames`,
+    /// or past the most frames an animation may have. A front end's usage error.
+    NoSuchFrame,
 }
 
 /// A scene file that could not be read or is not a valid scene.
@@ -87,7 +90,8 @@ impl SceneError {
         let kind = inner.kind();
         let message = match kind {
             ErrorKind::Io => format!("cannot read the mesh file named here: {}", inner.0.message),
-            ErrorKind::Invalid => {
+            // A mesh file has no frames; were one asked of it, it would be as invalid.
+            ErrorKind::Invalid | ErrorKind::NoSuchFrame => {
                 format!("the mesh file named here is invalid: {}", inner.one_line())
             }
         };
@@ -150,6 +154,32 @@ impl SceneError {
             span: None,
             label: String::new(),
             help,
+            location: None,
+            related: Vec::new(),
+        }))
+    }
+
+    /// Frame `frame` was asked of a scene with `count` frames (`None`: no count given,
+    /// so the most an animation may have, `max`).
+    pub(crate) fn no_such_frame(file: &str, frame: u32, count: Option<u32>, max: u32) -> Self {
+        let message = match count {
+            Some(count) => format!(
+                "frame {frame} is past the scene's last frame ({count} frames: 0 to {})",
+                count - 1
+            ),
+            None => format!(
+                "frame {frame} is past the last frame an animation may have ({max} frames: 0 to {})",
+                max - 1
+            ),
+        };
+        Self(Box::new(Details {
+            kind: ErrorKind::NoSuchFrame,
+            file: file.to_owned(),
+            message: format!("{file}: {message}"),
+            source_code: NamedSource::new(file, String::new()),
+            span: None,
+            label: String::new(),
+            help: None,
             location: None,
             related: Vec::new(),
         }))

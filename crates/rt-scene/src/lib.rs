@@ -66,6 +66,7 @@ pub fn parse(src: &str, name: &str) -> Result<LoadedScene, SceneError> {
 pub fn parse_frame(src: &str, name: &str, frame: u32) -> Result<LoadedScene, SceneError> {
     let file: format::SceneFile =
         toml::from_str(src).map_err(|e| SceneError::from_toml(name, src, &e))?;
+    build::check_frame(&file, frame, name)?;
     let base = match Path::new(name).parent() {
         Some(p) if !p.as_os_str().is_empty() => p,
         _ => Path::new("."),
