@@ -66,7 +66,7 @@ pub struct RenderArgs {
     #[arg(long, value_enum)]
     pub tonemap: Option<ToneMapArg>,
     /// Exposure in stops for `srgb` tone mapping (default: the scene's).
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, allow_negative_numbers = true, value_parser = parse_exposure)]
     pub exposure: Option<f64>,
     /// Render a range of frames of an animated scene: `A-B` or `A-B:STEP` (inclusive),
     /// or one frame `N`. The output name must then hold a run of `#` where the
@@ -140,6 +140,15 @@ mod tests {
     use super::*;
 
     #[test]
+    fn exposures_are_finite_numbers() {
+        assert_eq!(parse_exposure("-2"), Ok(-2.0));
+        assert_eq!(parse_exposure("1.5"), Ok(1.5));
+        for bad in ["nan", "inf", "-inf", "1e400", "two", ""] {
+            assert!(parse_exposure(bad).is_err(), "{bad}");
+        }
+    }
+
+    #[test]
     fn the_final_frame_is_the_last_the_steps_reach() {
         for (text, last) in [("0-899", 899), ("0-905:100", 900), ("7", 7), ("3-4:5", 3)] {
             let range = parse_frames(text).unwrap();
@@ -184,6 +193,17 @@ pub enum ToneMapArg {
 }
 
 /// A contrast for `--adaptive`: a number from 0 to 1.
+/// An exposure in stops: any finite number (`nan` or `inf` would turn every pixel
+/// into the same value).
+fn parse_exposure(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(stops) if stops.is_finite() => Ok(stops),
+        _ => Err(format!(
+            "expected an exposure in stops, a finite number such as 0, 1.5 or -2, not `{text}`"
+        )),
+    }
+}
+
 fn parse_contrast(text: &str) -> Result<f64, String> {
     match text.parse::<f64>() {
         Ok(c) if (0.0..=1.0).contains(&c) => Ok(c),

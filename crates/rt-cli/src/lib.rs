@@ -13,7 +13,7 @@ mod stats;
 
 pub use args::{Cli, Command, FrameRange, RenderArgs, ToneMapArg};
 pub use output::{OutputFormat, write_image};
-pub use parallel::render_parallel;
+pub use parallel::{RenderError, render_parallel};
 
 use miette::Report;
 use rt_optics::{ImageSettings, Renderer, ToneMap};

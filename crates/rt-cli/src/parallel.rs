@@ -5,6 +5,25 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
 use rt_optics::{Film, Renderer};
 
+/// Why a render could not run.
+#[derive(Debug, thiserror::Error)]
+pub enum RenderError {
+    /// The worker threads could not be started.
+    #[error("cannot start the render's threads: {0}")]
+    Pool(rayon::ThreadPoolBuildError),
+    /// The system refused the memory for the film (12 bytes a pixel).
+    #[error(
+        "a {width}x{height} image needs {:.1} GiB for its film, more memory than the system gives",
+        f64::from(*width) * f64::from(*height) * 12.0 / f64::from(1u32 << 30)
+    )]
+    TooLarge {
+        /// Width in pixels.
+        width: u32,
+        /// Height in pixels.
+        height: u32,
+    },
+}
+
 /// Rows per band, the unit of parallel work: enough bands to balance load on many
 /// cores, few enough that scheduling costs nothing.
 pub(crate) const BAND_ROWS: u32 = 4;
@@ -21,11 +40,16 @@ pub fn render_parallel(
     renderer: &Renderer<'_>,
     threads: usize,
     progress: bool,
-) -> Result<(Film, u64), rayon::ThreadPoolBuildError> {
+) -> Result<(Film, u64), RenderError> {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
-        .build()?;
-    let mut film = renderer.film();
+        .build()
+        .map_err(RenderError::Pool)?;
+    let image = renderer.image();
+    let mut film = renderer.try_film().map_err(|_| RenderError::TooLarge {
+        width: image.width,
+        height: image.height,
+    })?;
     let bar = progress_bar(u64::from(film.height()), progress);
     let rows = if renderer.image().adaptive.is_some() {
         ADAPTIVE_BAND_ROWS

@@ -43,6 +43,21 @@ impl Film {
         }
     }
 
+    /// A black film, or the error of allocating its pixels (12 bytes each) where the
+    /// system refuses that much memory: what a front end calls for an image size a
+    /// user asked for, so that too large a one is an error and not an abort.
+    pub fn try_new(width: u32, height: u32) -> Result<Self, std::collections::TryReserveError> {
+        let n = width as usize * height as usize;
+        let mut pixels = Vec::new();
+        pixels.try_reserve_exact(n)?;
+        pixels.resize(n, [0.0; 3]);
+        Ok(Self {
+            width,
+            height,
+            pixels,
+        })
+    }
+
     /// Width in pixels.
     pub fn width(&self) -> u32 {
         self.width
@@ -127,6 +142,13 @@ impl Film {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_film_too_large_to_allocate_is_an_error() {
+        // 4e9 x 4e9 pixels: far more memory than any machine has.
+        assert!(Film::try_new(u32::MAX, u32::MAX).is_err());
+        assert_eq!(Film::try_new(3, 2).unwrap(), Film::new(3, 2));
+    }
 
     #[test]
     fn tiles_cover_the_film_once() {

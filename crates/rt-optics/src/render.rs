@@ -75,6 +75,11 @@ impl<'a> Renderer<'a> {
         Film::new(self.image.width, self.image.height)
     }
 
+    /// [`Renderer::film`], or the error of allocating it ([`Film::try_new`]).
+    pub fn try_film(&self) -> Result<Film, std::collections::TryReserveError> {
+        Film::try_new(self.image.width, self.image.height)
+    }
+
     /// The linear colour of pixel `(x, y)`: the box average of `aa` x `aa` samples at
     /// the centres of an even grid of sub-pixels. Depends on nothing but the
     /// coordinates, so tiles and threads cannot change it.
