@@ -185,6 +185,22 @@ impl SceneError {
         }))
     }
 
+    /// A scene file that is not UTF-8 text, shown at its first byte that is not
+    /// (in the text decoded as far as it goes, the bad byte as U+FFFD).
+    pub(crate) fn not_utf8(file: &str, err: &std::string::FromUtf8Error) -> Self {
+        let at = err.utf8_error().valid_up_to();
+        let byte = err.as_bytes()[at];
+        let text = String::from_utf8_lossy(err.as_bytes()).into_owned();
+        Self::invalid(
+            file,
+            &text,
+            at..at + '\u{fffd}'.len_utf8(),
+            "the file is not UTF-8 text".to_owned(),
+            format!("byte {byte:#04x} (at byte {at}) is not UTF-8"),
+            Some("a scene file is TOML, which is UTF-8 text".to_owned()),
+        )
+    }
+
     /// A TOML syntax or type error from the deserializer.
     pub(crate) fn from_toml(file: &str, src: &str, err: &toml::de::Error) -> Self {
         let text = err.message().trim_end();
@@ -311,6 +327,21 @@ fn line_column(src: &str, at: usize) -> (usize, usize) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_scene_file_that_is_not_utf8_is_shown_at_its_bad_byte() {
+        let dir = tempfile::tempdir().expect("temporary folder");
+        let path = dir.path().join("latin1.toml");
+        std::fs::write(&path, b"version = 1\n# caf\xe9\n").expect("writes the file");
+        let err = crate::load(&path).unwrap_err();
+        assert_eq!(err.kind(), ErrorKind::Invalid);
+        assert_eq!(err.line_column(), Some((2, 6)));
+        assert!(
+            err.one_line().ends_with(":2:6: the file is not UTF-8 text"),
+            "{}",
+            err.one_line()
+        );
+    }
 
     #[test]
     fn line_and_column_count_from_one() {

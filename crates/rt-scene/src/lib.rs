@@ -52,7 +52,8 @@ pub fn load(path: &Path) -> Result<LoadedScene, SceneError> {
 /// `animate` steps are applied `frame` times after its `transform`.
 pub fn load_frame(path: &Path, frame: u32) -> Result<LoadedScene, SceneError> {
     let name = path.display().to_string();
-    let src = std::fs::read_to_string(path).map_err(|e| SceneError::io(&name, &e))?;
+    let bytes = std::fs::read(path).map_err(|e| SceneError::io(&name, &e))?;
+    let src = String::from_utf8(bytes).map_err(|e| SceneError::not_utf8(&name, &e))?;
     parse_frame(&src, &name, frame)
 }
 
