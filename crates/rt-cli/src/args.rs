@@ -7,9 +7,10 @@ use std::path::PathBuf;
 const EXIT_CODES: &str = "\
 Exit codes:
   0  success
-  2  usage error (bad arguments, unknown output format)
+  2  usage error (bad arguments, unknown output format, a frame the scene does not have)
   3  invalid scene file (the message names file, line and column)
-  4  a file could not be read or written, or the render failed";
+  4  a file could not be read or written, or the render failed (e.g. an image too
+     large for the memory)";
 
 /// Renders Whitted-style ray-traced images from scene files.
 #[derive(Debug, Parser)]
