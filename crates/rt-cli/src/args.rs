@@ -60,8 +60,9 @@ pub struct RenderArgs {
     /// Every pixel gets all N x N samples, whatever the scene file says.
     #[arg(long)]
     pub no_adaptive: bool,
-    /// Worker threads (default: all available cores). The image is the same for any.
-    #[arg(long)]
+    /// Worker threads, 1 to 1024 (default: all available cores). The image is the
+    /// same for any.
+    #[arg(long, value_parser = parse_threads)]
     pub threads: Option<NonZero<usize>>,
     /// Tone mapping for PNG output (default: the scene's).
     #[arg(long, value_enum)]
@@ -141,6 +142,15 @@ mod tests {
     use super::*;
 
     #[test]
+    fn thread_counts_are_bounded() {
+        assert_eq!(parse_threads("2").map(NonZero::get), Ok(2));
+        assert_eq!(parse_threads("1024").map(NonZero::get), Ok(1024));
+        for bad in ["0", "1025", "100000", "-1", "two", ""] {
+            assert!(parse_threads(bad).is_err(), "{bad}");
+        }
+    }
+
+    #[test]
     fn exposures_are_finite_numbers() {
         assert_eq!(parse_exposure("-2"), Ok(-2.0));
         assert_eq!(parse_exposure("1.5"), Ok(1.5));
@@ -193,7 +203,21 @@ pub enum ToneMapArg {
     Srgb,
 }
 
-/// A contrast for `--adaptive`: a number from 0 to 1.
+/// The most worker threads accepted: more than the machines this runs on have cores,
+/// and few enough to start at once (on this project's machine 4096 threads take 12 s
+/// to start and a hundred thousand several minutes).
+const MAX_THREADS: usize = 1024;
+
+/// A thread count, 1 to [`MAX_THREADS`].
+fn parse_threads(text: &str) -> Result<NonZero<usize>, String> {
+    match text.trim().parse::<usize>().ok().and_then(NonZero::new) {
+        Some(n) if n.get() <= MAX_THREADS => Ok(n),
+        _ => Err(format!(
+            "expected a thread count from 1 to {MAX_THREADS}, not `{text}`"
+        )),
+    }
+}
+
 /// An exposure in stops: any finite number (`nan` or `inf` would turn every pixel
 /// into the same value).
 fn parse_exposure(text: &str) -> Result<f64, String> {
@@ -205,6 +229,7 @@ fn parse_exposure(text: &str) -> Result<f64, String> {
     }
 }
 
+/// A contrast for `--adaptive`: a number from 0 to 1.
 fn parse_contrast(text: &str) -> Result<f64, String> {
     match text.parse::<f64>() {
         Ok(c) if (0.0..=1.0).contains(&c) => Ok(c),
