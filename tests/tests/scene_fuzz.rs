@@ -18,20 +18,17 @@ fn repo_root() -> PathBuf {
         .to_path_buf()
 }
 
-/// A 64-bit linear congruential generator (Knuth's MMIX constants).
-struct Lcg(u64);
+/// Marsaglia's xorshift64* (Vigna, "An experimental exploration of Marsaglia's
+/// xorshift generators, scrambled", ACM TOMS 42(4), 2016): a fixed, dependency-free
+/// stream. The state must not be zero.
+struct XorShift(u64);
 
-impl Lcg {
-    fn next(&mut self) -> u64 {
-        self.0 = self
-            .0
-            .wrapping_mul(6_364_136_223_846_793_005)
-            .wrapping_add(1_442_695_040_888_963_407);
-        self.0 >> 11
-    }
-
+impl XorShift {
     fn below(&mut self, n: usize) -> usize {
-        (self.next() % n.max(1) as u64) as usize
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        (self.0.wrapping_mul(0x2545_f491_4f6c_dd1d) % n.max(1) as u64) as usize
     }
 }
 
@@ -58,7 +55,7 @@ const ODD_NUMBERS: &[&str] = &[
 ];
 
 /// One random change to `text`.
-fn damage(text: &str, rng: &mut Lcg) -> String {
+fn damage(text: &str, rng: &mut XorShift) -> String {
     let bytes = text.as_bytes();
     let mut out = bytes.to_vec();
     match rng.below(7) {
@@ -134,7 +131,7 @@ fn damaged_scene_files_are_rejected_or_render_without_a_panic() {
         .ok()
         .and_then(|v| v.parse().ok())
         .unwrap_or(3_000);
-    let mut rng = Lcg(0x5eed_5ce7e);
+    let mut rng = XorShift(0x5eed_5ce7e);
     let (mut rejected, mut rendered) = (0, 0);
     for case in 0..cases {
         let (path, base) = &bases[case % bases.len()];

@@ -47,14 +47,24 @@ struct Details {
 impl SceneError {
     /// A file that could not be read.
     pub(crate) fn io(file: &str, err: &std::io::Error) -> Self {
+        Self::unplaced(
+            ErrorKind::Io,
+            file,
+            format!("cannot read scene file `{file}`: {err}"),
+            None,
+        )
+    }
+
+    /// An error of kind `kind` about `file` with no place in its text.
+    fn unplaced(kind: ErrorKind, file: &str, message: String, help: Option<String>) -> Self {
         Self(Box::new(Details {
-            kind: ErrorKind::Io,
+            kind,
             file: file.to_owned(),
-            message: format!("cannot read scene file `{file}`: {err}"),
+            message,
             source_code: NamedSource::new(file, String::new()),
             span: None,
             label: String::new(),
-            help: None,
+            help,
             location: None,
             related: Vec::new(),
         }))
@@ -104,17 +114,12 @@ impl SceneError {
     /// A file the scene needs (`what`: "mesh file", "material library") that could not
     /// be read.
     pub(crate) fn file_io(what: &str, file: &str, err: &std::io::Error) -> Self {
-        Self(Box::new(Details {
-            kind: ErrorKind::Io,
-            file: file.to_owned(),
-            message: format!("cannot read {what} `{file}`: {err}"),
-            source_code: NamedSource::new(file, String::new()),
-            span: None,
-            label: String::new(),
-            help: None,
-            location: None,
-            related: Vec::new(),
-        }))
+        Self::unplaced(
+            ErrorKind::Io,
+            file,
+            format!("cannot read {what} `{file}`: {err}"),
+            None,
+        )
     }
 
     /// An invalid mesh or material file, with the byte range of the offending text.
@@ -146,17 +151,7 @@ impl SceneError {
     /// The message starts with the file name, since there is no line and column to
     /// carry it.
     pub(crate) fn invalid_unplaced(file: &str, message: &str, help: Option<String>) -> Self {
-        Self(Box::new(Details {
-            kind: ErrorKind::Invalid,
-            file: file.to_owned(),
-            message: format!("{file}: {message}"),
-            source_code: NamedSource::new(file, String::new()),
-            span: None,
-            label: String::new(),
-            help,
-            location: None,
-            related: Vec::new(),
-        }))
+        Self::unplaced(ErrorKind::Invalid, file, format!("{file}: {message}"), help)
     }
 
     /// Frame `frame` was asked of a scene with `count` frames (`None`: no count given,
@@ -172,17 +167,12 @@ impl SceneError {
                 max - 1
             ),
         };
-        Self(Box::new(Details {
-            kind: ErrorKind::NoSuchFrame,
-            file: file.to_owned(),
-            message: format!("{file}: {message}"),
-            source_code: NamedSource::new(file, String::new()),
-            span: None,
-            label: String::new(),
-            help: None,
-            location: None,
-            related: Vec::new(),
-        }))
+        Self::unplaced(
+            ErrorKind::NoSuchFrame,
+            file,
+            format!("{file}: {message}"),
+            None,
+        )
     }
 
     /// A scene file that is not UTF-8 text, shown at its first byte that is not
