@@ -92,12 +92,17 @@ fn render_frame(
     let loaded = rt_scene::load_frame(&args.scene, frame).map_err(scene_error)?;
     // The whole range is checked with its first frame, so that a range that runs past
     // the scene's end renders nothing (`load_frame` rejects a frame past it).
-    if let (Some(count), Some(range)) = (loaded.frames, args.frames) {
+    if let Some(range) = args.frames {
         let last = range.final_frame();
+        let count = loaded.frames.unwrap_or(rt_scene::MAX_FRAMES);
         if last >= count {
+            let whose = if loaded.frames.is_some() {
+                "the scene's last frame"
+            } else {
+                "the last frame an animation may have"
+            };
             eprintln!(
-                "error: frame {last} is past the scene's last frame ({} frames: 0 to {})",
-                count,
+                "error: frame {last} is past {whose} ({count} frames: 0 to {})",
                 count - 1
             );
             return Err(ExitCode::from(EXIT_USAGE));

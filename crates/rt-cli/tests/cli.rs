@@ -269,6 +269,17 @@ fn frame_ranges_render_numbered_files_and_resume_skips_complete_ones() {
     far.extend(small);
     let out = render("scenes/blockmovie.toml", &dir.path().join("g#.png"), &far);
     assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    // A scene without a frame count: up to the most an animation may have.
+    let mut open = vec!["--frames", "999999-1000000"];
+    open.extend(small);
+    let out = render("scenes/sphere.toml", &dir.path().join("h#.png"), &open);
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("frame 1000000 is past the last frame an animation may have"),
+        "{}",
+        stderr(&out)
+    );
+    assert!(!dir.path().join("h999999.png").exists());
 }
 
 /// `--adaptive C`: the same bytes for any thread count, fewer samples than full

@@ -93,11 +93,11 @@ pub(crate) struct Context<'p> {
 /// Deepest recursion accepted; each level is a stack frame of the tracer.
 const MAX_DEPTH: i64 = 200;
 
-/// Most frames an animation may have.
-const MAX_FRAMES: i64 = 1_000_000;
+/// [`crate::MAX_FRAMES`] as the integers of the file are read.
+const MAX_FRAMES: i64 = crate::MAX_FRAMES as i64;
 
 /// Checks that the scene `file` has frame `frame`: below its `[animation] frames` if
-/// it gives a valid count, else below [`MAX_FRAMES`]. Done before anything is built,
+/// it gives a valid count, else below [`crate::MAX_FRAMES`]. Done before anything is built,
 /// because frame `f` applies every `animate` step `f` times: asked for frame 4e9, the
 /// build would take hours before any later check could object. (An invalid count is
 /// the build's to report, at its place.)
@@ -113,11 +113,15 @@ pub(crate) fn check_frame(
         .map(|f| *f.get_ref())
         .filter(|&n| (1..=MAX_FRAMES).contains(&n))
         .and_then(|n| u32::try_from(n).ok());
-    let max = MAX_FRAMES as u32;
-    if frame < count.unwrap_or(max) {
+    if frame < count.unwrap_or(crate::MAX_FRAMES) {
         Ok(())
     } else {
-        Err(SceneError::no_such_frame(name, frame, count, max))
+        Err(SceneError::no_such_frame(
+            name,
+            frame,
+            count,
+            crate::MAX_FRAMES,
+        ))
     }
 }
 

@@ -48,6 +48,10 @@ pub fn load(path: &Path) -> Result<LoadedScene, SceneError> {
     load_frame(path, 0)
 }
 
+/// The most frames an animation may have (`[animation] frames` is at most this), and
+/// so one more than the highest frame number of a scene that gives no count.
+pub const MAX_FRAMES: u32 = 1_000_000;
+
 /// Reads and builds frame `frame` of the scene file at `path`: every solid's
 /// `animate` steps are applied `frame` times after its `transform`.
 pub fn load_frame(path: &Path, frame: u32) -> Result<LoadedScene, SceneError> {
