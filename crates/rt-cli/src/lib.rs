@@ -92,21 +92,12 @@ fn render_frame(
     let loaded = rt_scene::load_frame(&args.scene, frame).map_err(scene_error)?;
     // The whole range is checked with its first frame, so that a range that runs past
     // the scene's end renders nothing (`load_frame` rejects a frame past it).
-    if let Some(range) = args.frames {
-        let last = range.final_frame();
-        let count = loaded.frames.unwrap_or(rt_scene::MAX_FRAMES);
-        if last >= count {
-            let whose = if loaded.frames.is_some() {
-                "the scene's last frame"
-            } else {
-                "the last frame an animation may have"
-            };
-            eprintln!(
-                "error: frame {last} is past {whose} ({count} frames: 0 to {})",
-                count - 1
-            );
-            return Err(ExitCode::from(EXIT_USAGE));
-        }
+    if let Some(problem) = args
+        .frames
+        .and_then(|range| rt_scene::frame_problem(range.final_frame(), loaded.frames))
+    {
+        eprintln!("error: {problem}");
+        return Err(ExitCode::from(EXIT_USAGE));
     }
     if let Err(err) = output::check_folder(path) {
         eprintln!("error: {err}");

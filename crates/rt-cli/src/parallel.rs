@@ -51,7 +51,7 @@ pub fn render_parallel(
         height: image.height,
     })?;
     let bar = progress_bar(u64::from(film.height()), progress);
-    let rows = if renderer.image().adaptive.is_some() {
+    let rows = if image.adaptive.is_some() {
         ADAPTIVE_BAND_ROWS
     } else {
         BAND_ROWS

@@ -113,15 +113,9 @@ pub(crate) fn check_frame(
         .map(|f| *f.get_ref())
         .filter(|&n| (1..=MAX_FRAMES).contains(&n))
         .and_then(|n| u32::try_from(n).ok());
-    if frame < count.unwrap_or(crate::MAX_FRAMES) {
-        Ok(())
-    } else {
-        Err(SceneError::no_such_frame(
-            name,
-            frame,
-            count,
-            crate::MAX_FRAMES,
-        ))
+    match crate::frame_problem(frame, count) {
+        None => Ok(()),
+        Some(message) => Err(SceneError::no_such_frame(name, &message)),
     }
 }
 

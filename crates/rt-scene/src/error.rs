@@ -154,19 +154,9 @@ impl SceneError {
         Self::unplaced(ErrorKind::Invalid, file, format!("{file}: {message}"), help)
     }
 
-    /// Frame `frame` was asked of a scene with `count` frames (`None`: no count given,
-    /// so the most an animation may have, `max`).
-    pub(crate) fn no_such_frame(file: &str, frame: u32, count: Option<u32>, max: u32) -> Self {
-        let message = match count {
-            Some(count) => format!(
-                "frame {frame} is past the scene's last frame ({count} frames: 0 to {})",
-                count - 1
-            ),
-            None => format!(
-                "frame {frame} is past the last frame an animation may have ({max} frames: 0 to {})",
-                max - 1
-            ),
-        };
+    /// A frame the scene does not have was asked for; `message` says which and why
+    /// ([`crate::frame_problem`]).
+    pub(crate) fn no_such_frame(file: &str, message: &str) -> Self {
         Self::unplaced(
             ErrorKind::NoSuchFrame,
             file,

@@ -52,6 +52,25 @@ pub fn load(path: &Path) -> Result<LoadedScene, SceneError> {
 /// so one more than the highest frame number of a scene that gives no count.
 pub const MAX_FRAMES: u32 = 1_000_000;
 
+/// What is wrong with asking for frame `frame` of a scene that has `frames` frames
+/// (`None`: a scene that gives no count, which may have [`MAX_FRAMES`]), or `None` if
+/// it has that frame. [`load_frame`] refuses such a frame with this message; a front
+/// end can check a range of frames with it before rendering any.
+pub fn frame_problem(frame: u32, frames: Option<u32>) -> Option<String> {
+    match frames {
+        Some(count) if frame >= count => Some(format!(
+            "frame {frame} is past the scene's last frame ({count} frames: 0 to {})",
+            count - 1
+        )),
+        None if frame >= MAX_FRAMES => Some(format!(
+            "frame {frame} is past the last frame an animation may have \
+             ({MAX_FRAMES} frames: 0 to {})",
+            MAX_FRAMES - 1
+        )),
+        _ => None,
+    }
+}
+
 /// Reads and builds frame `frame` of the scene file at `path`: every solid's
 /// `animate` steps are applied `frame` times after its `transform`.
 pub fn load_frame(path: &Path, frame: u32) -> Result<LoadedScene, SceneError> {
