@@ -136,6 +136,9 @@ fn main() {
         .nth(1)
         .expect("usage: mesh_bench MODEL.ply[.gz]");
 
+    // The thread pool the BVH builder runs on is the process's, not the mesh's: start
+    // it (each worker with its allocator arena) before memory is measured.
+    rayon::broadcast(|_| std::hint::black_box(vec![0u8; 64]));
     // Compact first, while the process is small; then the default layout.
     let (compact, _, compact_peak) = import_measured(&path, true);
     // `MESH_BENCH_IMPORT_ONLY=1`: stop here (to profile the import's memory, e.g.

@@ -690,6 +690,87 @@ fn gzip_compressed_files_round_trip() {
     assert_eq!(imported.mesh.triangle_count(), 1);
 }
 
+/// Files are read as a stream, line by line; an error reads the file again to show
+/// it. What is reported is what a reader of the whole file would find first: a bad
+/// gzip stream, then a byte that is not UTF-8, then the first problem in the text;
+/// and a face's problem is placed at its word in the decompressed text.
+#[test]
+fn streamed_files_report_what_a_whole_file_reader_would() {
+    let dir = tempfile::tempdir().expect("temporary folder");
+    let write = |name: &str, bytes: &[u8]| {
+        let path = dir.path().join(name);
+        std::fs::write(&path, bytes).expect("writes");
+        path
+    };
+    let options = ImportOptions::default();
+    let one_line = |path: &Path| {
+        load_mesh(path, &options)
+            .err()
+            .unwrap_or_else(|| panic!("{}: loaded", path.display()))
+            .one_line()
+    };
+    let name_of = |path: &Path| path.display().to_string();
+
+    // A face's vertex out of range, in a compressed file: placed at its corner.
+    let obj = "v 0 0 0\nv 1 0 0\nv 0 1 0\n\nf 1 2 3\nf 1 2 9\n";
+    let path = write("far.obj.gz", &gzip(obj.as_bytes()));
+    assert_eq!(
+        one_line(&path),
+        format!(
+            "{}:6:7: face uses vertex 9, but the file has only 3 vertices",
+            name_of(&path)
+        )
+    );
+    // The same in an ASCII PLY file's list.
+    let ply = "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n\
+               property float z\nelement face 1\nproperty list uchar int vertex_indices\n\
+               end_header\n0 0 0\n1 0 0\n0 1 0\n3 0 5 2\n";
+    let path = write("far.ply.gz", &gzip(ply.as_bytes()));
+    assert_eq!(
+        one_line(&path),
+        format!(
+            "{}:13:5: face uses vertex 5, but the file has only 3 vertices",
+            name_of(&path)
+        )
+    );
+
+    // A bad statement early, and the gzip stream cut short later: the cut is reported.
+    let mut long = String::from("v 0 0 0\nvx 1 0 0\n");
+    for i in 0..20_000 {
+        long.push_str(&format!("v {i} {} 0.5\n", i % 7));
+    }
+    long.push_str("f 1 2 3\n");
+    let packed = gzip(long.as_bytes());
+    let path = write("cut.obj.gz", &packed[..packed.len() * 3 / 4]);
+    assert_eq!(
+        one_line(&path),
+        format!("{}: the gzip data is truncated", name_of(&path))
+    );
+    // Uncut, the bad statement is.
+    let path = write("whole.obj.gz", &packed);
+    assert_eq!(
+        one_line(&path),
+        format!("{}:2:1: unknown OBJ statement `vx`", name_of(&path))
+    );
+
+    // A bad statement on line 2 and a byte that is not UTF-8 on line 4: the byte.
+    let mut bytes = b"v 0 0 0\nvx 1 0 0\nv 0 1 0\n# caf".to_vec();
+    bytes.extend([0xe9, b'\n']);
+    let path = write("latin1.obj", &bytes);
+    assert_eq!(
+        one_line(&path),
+        format!("{}:4:6: the file is not UTF-8 text", name_of(&path))
+    );
+    // A byte that is not UTF-8 in an ASCII PLY file's data, compressed.
+    let mut bytes = ply.replace("0 1 0\n", "0 1 0 \n").into_bytes();
+    let at = bytes.len() - 10;
+    bytes[at] = 0xff;
+    let path = write("latin1.ply.gz", &gzip(&bytes));
+    let err = load_mesh(&path, &options).expect_err("not text");
+    assert_eq!(err.line_column(), Some((12, 6)), "{}", err.one_line());
+    assert!(err.one_line().ends_with("the file is not UTF-8 text"));
+}
+
 #[test]
 fn missing_and_unreadable_files_are_io_errors() {
     let dir = tempfile::tempdir().expect("temporary folder");

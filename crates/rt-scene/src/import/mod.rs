@@ -30,6 +30,7 @@
 
 mod obj;
 mod ply;
+mod stream;
 
 use crate::SceneError;
 use rt_geom::{Mesh, MeshBuilder, MeshError, SurfaceTag};
@@ -39,6 +40,7 @@ use std::fmt;
 use std::io::Read;
 use std::ops::Range;
 use std::path::Path;
+use stream::{Input, Origin};
 
 /// The mesh formats read, chosen by file name.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -194,12 +196,7 @@ pub struct ImportedMaterial {
 /// is malformed is an error. Errors name the file as `path` displays.
 pub fn load_mesh(path: &Path, options: &ImportOptions) -> Result<ImportedMesh, SceneError> {
     let name = path.display().to_string();
-    // A file of no known format is not read at all.
-    if MeshFormat::from_name(&name).is_none() {
-        return Err(unknown_format(&name));
-    }
-    let data = std::fs::read(path).map_err(|e| SceneError::file_io("mesh file", &name, &e))?;
-    import(data, &name, path.parent(), options)
+    import(Origin::File(path), &name, path.parent(), options)
 }
 
 /// Reads a mesh held in memory; `name` is the file name errors report, and also
@@ -228,39 +225,24 @@ pub fn parse_mesh(
     folder: Option<&Path>,
     options: &ImportOptions,
 ) -> Result<ImportedMesh, SceneError> {
-    import(data.to_vec(), name, folder, options)
+    import(Origin::Memory(data), name, folder, options)
 }
 
 fn import(
-    data: Vec<u8>,
+    origin: Origin<'_>,
     name: &str,
     folder: Option<&Path>,
     options: &ImportOptions,
 ) -> Result<ImportedMesh, SceneError> {
+    // A file of no known format is not read at all.
     let Some((format, gzip)) = MeshFormat::from_name(name) else {
         return Err(unknown_format(name));
     };
-    let data = if gzip {
-        let unpacked = gunzip(&data, name)?;
-        drop(data);
-        unpacked
-    } else if data.starts_with(&GZIP_MAGIC) {
-        let ext = match format {
-            MeshFormat::Obj => ".obj.gz",
-            MeshFormat::Ply => ".ply.gz",
-        };
-        return Err(SceneError::invalid_unplaced(
-            name,
-            "the file is gzip-compressed, but its name does not end in `.gz`",
-            Some(format!("rename it to end in `{ext}`, or decompress it")),
-        ));
-    } else {
-        data
-    };
+    let input = Input::open(origin, gzip, name)?;
     let file = Source { name, folder };
     match format {
-        MeshFormat::Obj => obj::import(data, &file, options),
-        MeshFormat::Ply => ply::import(data, &file, options),
+        MeshFormat::Obj => obj::import(input, &file, options),
+        MeshFormat::Ply => ply::import(input, &file, options),
     }
 }
 
@@ -279,13 +261,33 @@ fn unknown_format(name: &str) -> SceneError {
 /// The first two bytes of every gzip member (RFC 1952, section 2.3.1).
 const GZIP_MAGIC: [u8; 2] = [0x1f, 0x8b];
 
+/// The error for a file whose name ends in `.gz` but whose data is not gzip.
+fn not_gzip(name: &str) -> SceneError {
+    SceneError::invalid_unplaced(
+        name,
+        "the file is not gzip-compressed, but its name ends in `.gz`",
+        Some("remove the `.gz` from its name, or compress it with gzip".to_owned()),
+    )
+}
+
+/// The error for a gzip-compressed file whose name does not end in `.gz`.
+fn gzip_unnamed(name: &str) -> SceneError {
+    let ext = match MeshFormat::from_name(name) {
+        Some((MeshFormat::Obj, _)) => ".obj.gz",
+        _ => ".ply.gz",
+    };
+    SceneError::invalid_unplaced(
+        name,
+        "the file is gzip-compressed, but its name does not end in `.gz`",
+        Some(format!("rename it to end in `{ext}`, or decompress it")),
+    )
+}
+
+/// The decompressed bytes of gzip `data` (all its members), or the error for a
+/// stream that is not gzip, or is truncated or corrupt.
 fn gunzip(data: &[u8], name: &str) -> Result<Vec<u8>, SceneError> {
     if !data.starts_with(&GZIP_MAGIC) {
-        return Err(SceneError::invalid_unplaced(
-            name,
-            "the file is not gzip-compressed, but its name ends in `.gz`",
-            Some("remove the `.gz` from its name, or compress it with gzip".to_owned()),
-        ));
+        return Err(not_gzip(name));
     }
     // The last member's trailer gives its size modulo 2^32 (RFC 1952, ISIZE): for
     // the usual one-member file, the exact output size. Reserving it saves the
@@ -329,11 +331,27 @@ pub(crate) enum Problem {
         label: String,
         help: Option<String>,
     },
+    /// At a face of the file's text (see [`FaceSites::problem`]): at the word at byte
+    /// `at` that starts the face, and the face's `count` corner words after it on its
+    /// line; at corner `corner` of them, or at the whole face without one. Placed when
+    /// the text is at hand.
+    AtFace {
+        at: usize,
+        count: usize,
+        corner: Option<usize>,
+        message: String,
+        label: String,
+        help: Option<String>,
+    },
     /// Not in text (binary data, or the file as a whole); the message says where.
     Unplaced {
         message: String,
         help: Option<String>,
     },
+    /// A line of a text file is not UTF-8 (the whole text, read again, says where).
+    NotText,
+    /// The file could not be read to its end.
+    Read(std::io::Error),
     /// A finished error, about another file (an OBJ file's material library).
     Done(SceneError),
 }
@@ -357,8 +375,10 @@ impl Problem {
 
     fn with_help(mut self, text: impl Into<String>) -> Self {
         match &mut self {
-            Problem::At { help, .. } | Problem::Unplaced { help, .. } => *help = Some(text.into()),
-            Problem::Done(_) => {}
+            Problem::At { help, .. }
+            | Problem::AtFace { help, .. }
+            | Problem::Unplaced { help, .. } => *help = Some(text.into()),
+            Problem::NotText | Problem::Read(_) | Problem::Done(_) => {}
         }
         self
     }
@@ -373,12 +393,45 @@ impl Problem {
                 label,
                 help,
             } => SceneError::invalid_text(name, text, span, message, label, help),
+            Problem::AtFace {
+                at,
+                count,
+                corner,
+                message,
+                label,
+                help,
+            } => {
+                let span = face_span(&text, at, count, corner);
+                SceneError::invalid_text(name, text, span, message, label, help)
+            }
             Problem::Unplaced { message, help } => {
                 SceneError::invalid_unplaced(name, &message, help)
             }
+            // Only if the file changed between two reads: the first read is reported.
+            Problem::NotText => {
+                SceneError::invalid_unplaced(name, "the file is not UTF-8 text", None)
+            }
+            Problem::Read(e) => SceneError::file_io("mesh file", name, &e),
             Problem::Done(err) => err,
         }
     }
+}
+
+/// The byte range of a face in `text` (see [`Problem::AtFace`]): its corner `corner`,
+/// or the face from its first word to its last corner; the first word if the line
+/// has fewer words (or `at` is not in the text).
+fn face_span(text: &str, at: usize, count: usize, corner: Option<usize>) -> Range<usize> {
+    let Some(rest) = text.get(at..) else {
+        return at..at;
+    };
+    let line_end = rest.find('\n').map_or(text.len(), |i| at + i);
+    let mut ws = words(&text[at..line_end], at);
+    let head = ws.next().map_or(at..at, |(a, w)| span_of(a, w));
+    let span = match corner {
+        Some(k) => ws.nth(k).map(|(a, w)| span_of(a, w)),
+        None => Some(head.start..ws.take(count).last().map_or(head.end, |(a, w)| a + w.len())),
+    };
+    span.unwrap_or(head)
 }
 
 /// The file's text, or an error at its first byte that is not UTF-8.
@@ -455,7 +508,7 @@ fn span_of(at: usize, word: &str) -> Range<usize> {
 }
 
 /// Points and faces read from a file, before they go into a [`MeshBuilder`].
-pub(crate) struct Collected<'a> {
+pub(crate) struct Collected {
     points: Vec<DVec3>,
     /// One per point, zero where a point has none; `None` if the file has none.
     normals: Option<Vec<DVec3>>,
@@ -469,7 +522,7 @@ pub(crate) struct Collected<'a> {
     /// Per face, its own tag, if any; empty if no face has one (PLY files).
     face_tags: Vec<Option<SurfaceTag>>,
     /// Where each face is in the file.
-    sites: FaceSites<'a>,
+    sites: FaceSites,
     /// The number the file gives its first point (OBJ 1, PLY 0), for messages.
     first_point: usize,
     /// What to say about point numbers when one is out of range.
@@ -530,10 +583,10 @@ impl Corners {
 }
 
 /// Where a file's faces are, to point at one of them or one of its corners.
-pub(crate) enum FaceSites<'a> {
-    /// In text: each face at a word (OBJ's `f`, an ASCII PLY list's count) followed,
-    /// on the same line, by one word per corner.
-    Text { text: &'a str, starts: Vec<usize> },
+pub(crate) enum FaceSites {
+    /// In text: each face at a word (OBJ's `f`, an ASCII PLY list's count) at byte
+    /// `starts[i]`, followed, on the same line, by one word per corner.
+    Text { starts: Vec<usize> },
     /// In a binary PLY file: each face's corner count at byte `starts[i]`,
     /// `count_size` bytes long, then `item_size` bytes per corner.
     Binary {
@@ -543,7 +596,7 @@ pub(crate) enum FaceSites<'a> {
     },
 }
 
-impl FaceSites<'_> {
+impl FaceSites {
     /// A problem with face `face` (counting from 0 in file order), at its corner
     /// `corner` or, without one, the face as a whole.
     /// `count` is the face's number of corners.
@@ -556,19 +609,14 @@ impl FaceSites<'_> {
         label: String,
     ) -> Problem {
         match self {
-            FaceSites::Text { text, starts } => {
-                let at = starts[face];
-                let line_end = text[at..].find('\n').map_or(text.len(), |i| at + i);
-                let mut ws = words(&text[at..line_end], at);
-                let head = ws.next().map_or(at..at, |(a, w)| span_of(a, w));
-                let span = match corner {
-                    Some(k) => ws.nth(k).map(|(a, w)| span_of(a, w)),
-                    None => Some(
-                        head.start..ws.take(count).last().map_or(head.end, |(a, w)| a + w.len()),
-                    ),
-                };
-                Problem::at(span.unwrap_or(head), message, label)
-            }
+            FaceSites::Text { starts } => Problem::AtFace {
+                at: starts[face],
+                count,
+                corner,
+                message,
+                label,
+                help: None,
+            },
             FaceSites::Binary {
                 starts,
                 count_size,
@@ -586,9 +634,9 @@ impl FaceSites<'_> {
     }
 }
 
-/// A mesh read from a file but not yet built, so that the file's text and the
-/// parsed arrays can be freed before the BVH is built (they would otherwise add some
-/// 100 bytes per triangle to the peak memory of an ASCII file's import).
+/// A mesh read from a file but not yet built, so that the parsed arrays can be freed
+/// before the BVH is built (they would otherwise add some 40 bytes per triangle to
+/// the peak memory of an import).
 pub(crate) struct Pending {
     builder: MeshBuilder,
     materials: Vec<ImportedMaterial>,
@@ -627,7 +675,7 @@ fn too_large() -> Problem {
 /// Puts the points and faces into a [`MeshBuilder`], every face with its own tag or
 /// `default_tag`, checking each face.
 fn fill(
-    c: Collected<'_>,
+    c: Collected,
     materials: Vec<ImportedMaterial>,
     options: &ImportOptions,
 ) -> Result<Pending, Problem> {

@@ -1,6 +1,7 @@
 //! Wavefront OBJ meshes and the MTL material libraries they name: read line by line,
-//! every problem reported at its line and column. Reads files only through the
-//! importer (the mesh's own text is handed in); may not panic on any input.
+//! every problem reported at its line and column. Reads the mesh file as the
+//! importer's stream of lines, never holding its whole text, and material libraries
+//! whole; may not panic on any input.
 //!
 //! This is an own small parser rather than tobj (which the workspace also has),
 //! because tobj reports a bare error kind without a line or column
@@ -30,6 +31,7 @@
 //! maps and statements are skipped.
 //! Of two materials with one name, the first read wins.
 
+use super::stream::{Input, Lines};
 use super::{
     Collected, Corners, FaceSites, ImportOptions, ImportedMaterial, ImportedMesh, MaterialTags,
     Pending, Problem, Source, Words, fill, into_text, lines, shorten, span_of, words,
@@ -47,8 +49,9 @@ const TEXT_HELP: &str = "OBJ files are text; save this one as UTF-8 (or ASCII)";
 const MTL_TEXT_HELP: &str = "MTL files are text; save this one as UTF-8 (or ASCII)";
 const CORNER_HELP: &str = "a face corner is `v`, `v/vt`, `v//vn` or `v/vt/vn`, each a \
                            number from 1 or a negative number counting back";
-/// A face corner without a texture coordinate, in [`Obj::corner_texcoords`].
-const NO_TEXCOORD: u32 = u32::MAX;
+/// A face corner without a normal or a texture coordinate, in
+/// [`Obj::corner_normals`] and [`Obj::corner_texcoords`].
+const NO_INDEX: u32 = u32::MAX;
 
 const NUMBERING_HELP: &str =
     "OBJ numbers vertices from 1 in file order; negative numbers count back from the latest";
@@ -92,23 +95,19 @@ const SKIPPED: &[&str] = &[
 ];
 
 pub(super) fn import(
-    data: Vec<u8>,
+    mut input: Input<'_>,
     file: &Source,
     options: &ImportOptions,
 ) -> Result<ImportedMesh, SceneError> {
-    let text = into_text(data, file.name, TEXT_HELP)?;
-    match read(&text, file, options) {
-        Ok(pending) => {
-            // The text is no longer needed: free it before the BVH is built.
-            drop(text);
-            pending.finish(file.name)
-        }
-        Err(problem) => Err(problem.into_error(file.name, text)),
+    let read = read(&mut input.lines(0), file, options);
+    match read {
+        Ok(pending) => pending.finish(file.name),
+        Err(problem) => Err(input.fail(problem, TEXT_HELP)),
     }
 }
 
-fn read(text: &str, file: &Source, options: &ImportOptions) -> Result<Pending, Problem> {
-    let obj = parse(text)?;
+fn read(lines: &mut Lines<'_>, file: &Source, options: &ImportOptions) -> Result<Pending, Problem> {
+    let obj = parse(lines)?;
     let library = load_libraries(&obj.libraries, file)?;
     let (tags, materials) = assign_tags(&obj.materials, &library, options)?;
     if obj.faces.is_empty() {
@@ -116,7 +115,6 @@ fn read(text: &str, file: &Source, options: &ImportOptions) -> Result<Pending, P
             .with_help("an OBJ mesh's faces are `f` lines, such as `f 1 2 3`"));
     }
     let sites = FaceSites::Text {
-        text,
         starts: obj.face_starts,
     };
     let normals = point_normals(
@@ -127,16 +125,14 @@ fn read(text: &str, file: &Source, options: &ImportOptions) -> Result<Pending, P
         obj.points.len(),
         &sites,
     )?;
-    let faces = obj
-        .faces
-        .iter()
-        .map(|f| u32::try_from(f.end).map_err(|_| super::too_large()))
-        .collect::<Result<_, Problem>>()?;
-    let face_tags = obj
-        .faces
-        .iter()
-        .map(|f| f.material.and_then(|m| tags[m]))
-        .collect();
+    let faces = obj.faces.iter().map(|f| f.end).collect();
+    // Per face only if some face has a tag of its own.
+    let tag_of = |f: &Face| tags.get(f.material as usize).copied().flatten();
+    let face_tags = if obj.faces.iter().any(|f| tag_of(f).is_some()) {
+        obj.faces.iter().map(tag_of).collect()
+    } else {
+        Vec::new()
+    };
     let uvs = corner_uvs(&obj.faces, &obj.corner_texcoords, &obj.texcoords, &sites)?;
     let collected = Collected {
         points: obj.points,
@@ -155,38 +151,54 @@ fn read(text: &str, file: &Source, options: &ImportOptions) -> Result<Pending, P
 /// An `f` line, read.
 struct Face {
     /// Where its corners end in [`Obj::corners`].
-    end: usize,
-    /// The material in force (an index into [`Obj::materials`]).
-    material: Option<usize>,
+    end: u32,
+    /// The material in force (an index into [`Obj::materials`]), or [`NO_MATERIAL`].
+    material: u32,
 }
 
+/// A face before any `usemtl`, in [`Face::material`].
+const NO_MATERIAL: u32 = u32::MAX;
+
 /// What an OBJ file holds, with faces' vertex numbers made 0-based.
+///
+/// Per corner, only what every file has is kept from the start (the point index, 4
+/// bytes); normal and texture-coordinate numbers from the first corner that has one.
 #[derive(Default)]
-struct Obj<'t> {
+struct Obj {
     points: Vec<DVec3>,
     /// The `vn` lines, zero where a normal is zero.
     normals: Vec<DVec3>,
     /// The `vt` lines' `(u, v)`.
     texcoords: Vec<DVec2>,
     corners: Corners,
-    corner_normals: Vec<Option<usize>>,
-    /// Per corner, its texture coordinate or [`NO_TEXCOORD`]; empty until the first
-    /// corner that has one, and shorter than `corners` if the last have none.
+    /// Per corner, its normal or [`NO_INDEX`]; empty until the first corner that has
+    /// one, and shorter than `corners` if the last have none.
+    corner_normals: Vec<u32>,
+    /// Per corner, its texture coordinate or [`NO_INDEX`], as `corner_normals`.
     corner_texcoords: Vec<u32>,
     faces: Vec<Face>,
     /// The byte offset of each face's `f`.
     face_starts: Vec<usize>,
     /// The materials `usemtl` names, in order of first use.
-    materials: Vec<&'t str>,
+    materials: Vec<String>,
     /// The files `mtllib` names, with where they are named.
-    libraries: Vec<(Range<usize>, &'t str)>,
+    libraries: Vec<(Range<usize>, String)>,
 }
 
-fn parse(text: &str) -> Result<Obj<'_>, Problem> {
+/// Records that corner number `corner` refers to `index` in `list` (a per-corner list
+/// of [`Obj`], kept from the first corner that has one, the corners before marked as
+/// without).
+fn push_reference(list: &mut Vec<u32>, corner: usize, index: usize) {
+    list.resize(corner, NO_INDEX);
+    // Beyond u32 is out of range for any file that fits in memory.
+    list.push(u32::try_from(index).unwrap_or(NO_INDEX - 1));
+}
+
+fn parse(lines: &mut Lines<'_>) -> Result<Obj, Problem> {
     let mut obj = Obj::default();
-    let mut material_ids: HashMap<&str, usize> = HashMap::new();
-    let mut current = None;
-    for (at, line) in lines(text) {
+    let mut material_ids: HashMap<String, u32> = HashMap::new();
+    let mut current = NO_MATERIAL;
+    while let Some((at, line)) = lines.next_line()? {
         let line = line.find('#').map_or(line, |i| &line[..i]);
         let mut ws = words(line, at);
         let Some((kw_at, keyword)) = ws.next() else {
@@ -206,20 +218,17 @@ fn parse(text: &str) -> Result<Obj<'_>, Problem> {
                 let counts = [obj.points.len(), obj.texcoords.len(), obj.normals.len()];
                 for (a, w) in ws {
                     let (point, texcoord, normal) = corner(w, a, counts)?;
+                    let k = obj.corners.len();
                     obj.corners.push(point);
-                    obj.corner_normals.push(normal);
-                    if let Some(k) = texcoord {
-                        // Kept from the first corner that has one (the corners
-                        // before marked as without), so files without pay nothing.
-                        let before = obj.corners.len() - 1;
-                        obj.corner_texcoords.resize(before, NO_TEXCOORD);
-                        // Beyond u32 is out of range for any file that fits in memory.
-                        obj.corner_texcoords
-                            .push(u32::try_from(k).unwrap_or(NO_TEXCOORD - 1));
+                    if let Some(n) = normal {
+                        push_reference(&mut obj.corner_normals, k, n);
+                    }
+                    if let Some(t) = texcoord {
+                        push_reference(&mut obj.corner_texcoords, k, t);
                     }
                 }
                 obj.faces.push(Face {
-                    end: obj.corners.len(),
+                    end: super::corner_end(&obj.corners)?,
                     material: current,
                 });
                 obj.face_starts.push(kw_at);
@@ -244,16 +253,27 @@ fn parse(text: &str) -> Result<Obj<'_>, Problem> {
                 let Some((name, _)) = rest(line, at, kw.end) else {
                     return Err(Problem::at(kw, "`usemtl` needs a material name", "no name"));
                 };
-                let next = obj.materials.len();
-                let id = *material_ids.entry(name).or_insert(next);
-                if id == next {
-                    obj.materials.push(name);
-                }
-                current = Some(id);
+                current = match material_ids.get(name) {
+                    Some(&id) => id,
+                    None => {
+                        let id = u32::try_from(obj.materials.len())
+                            .ok()
+                            .filter(|&id| id != NO_MATERIAL)
+                            .ok_or_else(|| {
+                                Problem::unplaced(
+                                    "the file names more materials than can be numbered",
+                                )
+                            })?;
+                        material_ids.insert(name.to_owned(), id);
+                        obj.materials.push(name.to_owned());
+                        id
+                    }
+                };
             }
             "mtllib" => {
                 let before = obj.libraries.len();
-                obj.libraries.extend(ws.map(|(a, w)| (span_of(a, w), w)));
+                obj.libraries
+                    .extend(ws.map(|(a, w)| (span_of(a, w), w.to_owned())));
                 if obj.libraries.len() == before {
                     return Err(Problem::at(
                         kw,
@@ -525,24 +545,26 @@ fn rest(line: &str, line_at: usize, from: usize) -> Option<(&str, Range<usize>)>
 fn point_normals(
     faces: &[Face],
     corners: &Corners,
-    corner_normals: &[Option<usize>],
+    corner_normals: &[u32],
     normals: &[DVec3],
     point_count: usize,
-    sites: &FaceSites<'_>,
+    sites: &FaceSites,
 ) -> Result<Option<Vec<DVec3>>, Problem> {
     let mut usable = !normals.is_empty();
     let mut per_point = vec![DVec3::ZERO; if usable { point_count } else { 0 }];
     let mut start = 0;
     for (face, f) in faces.iter().enumerate() {
-        for (k, &normal) in corner_normals.iter().enumerate().take(f.end).skip(start) {
-            match normal {
-                None => usable = false,
-                Some(n) if n >= normals.len() => {
-                    let corner = (face, f.end - start, k - start);
-                    return Err(no_such(sites, corner, "normal", "vn", n, normals.len()));
+        let end = f.end as usize;
+        for k in start..end {
+            match corner_normals.get(k).copied().unwrap_or(NO_INDEX) {
+                NO_INDEX => usable = false,
+                n if n as usize >= normals.len() => {
+                    let corner = (face, end - start, k - start);
+                    let (what, count) = ("normal", normals.len());
+                    return Err(no_such(sites, corner, what, "vn", n as usize, count));
                 }
-                Some(n) if usable => {
-                    let v = normals[n];
+                n if usable => {
+                    let v = normals[n as usize];
                     match per_point.get_mut(corners.get(k)) {
                         // Out of range: the builder reports the point.
                         None => {}
@@ -551,10 +573,10 @@ fn point_normals(
                         Some(slot) => usable &= *slot == v,
                     }
                 }
-                Some(_) => {}
+                _ => {}
             }
         }
-        start = f.end;
+        start = end;
     }
     Ok(usable.then_some(per_point))
 }
@@ -565,23 +587,24 @@ fn corner_uvs(
     faces: &[Face],
     corner_texcoords: &[u32],
     texcoords: &[DVec2],
-    sites: &FaceSites<'_>,
+    sites: &FaceSites,
 ) -> Result<Option<Vec<DVec2>>, Problem> {
     let mut start = 0;
     let mut complete = !corner_texcoords.is_empty();
     for (face, f) in faces.iter().enumerate() {
-        for k in start..f.end {
+        let end = f.end as usize;
+        for k in start..end {
             match corner_texcoords.get(k) {
-                None | Some(&NO_TEXCOORD) => complete = false,
+                None | Some(&NO_INDEX) => complete = false,
                 Some(&t) if t as usize >= texcoords.len() => {
-                    let corner = (face, f.end - start, k - start);
+                    let corner = (face, end - start, k - start);
                     let (what, count) = ("texture coordinate", texcoords.len());
                     return Err(no_such(sites, corner, what, "vt", t as usize, count));
                 }
                 Some(_) => {}
             }
         }
-        start = f.end;
+        start = end;
     }
     Ok(complete.then(|| {
         corner_texcoords
@@ -594,7 +617,7 @@ fn corner_uvs(
 /// The error for a face corner `(face, corners in the face, corner)` that names
 /// `what` number `index` (0-based) of a file with only `count` (`keyword` lines).
 fn no_such(
-    sites: &FaceSites<'_>,
+    sites: &FaceSites,
     (face, corners, corner): (usize, usize, usize),
     what: &str,
     keyword: &str,
@@ -621,7 +644,7 @@ fn no_such(
 
 /// Reads the material libraries, in order; the first definition of a name wins.
 fn load_libraries(
-    libraries: &[(Range<usize>, &str)],
+    libraries: &[(Range<usize>, String)],
     file: &Source,
 ) -> Result<HashMap<String, LibraryMaterial>, Problem> {
     let mut found = HashMap::new();
@@ -703,13 +726,13 @@ fn load_libraries(
 
 /// The tag of each material `usemtl` names (by index), and the materials that got one.
 fn assign_tags(
-    names: &[&str],
+    names: &[String],
     library: &HashMap<String, LibraryMaterial>,
     options: &ImportOptions,
 ) -> Result<(Vec<Option<SurfaceTag>>, Vec<ImportedMaterial>), Problem> {
     let mut materials = Vec::new();
     let mut tags = Vec::with_capacity(names.len());
-    for &name in names {
+    for name in names {
         let defined = library.get(name);
         let tag = match options.materials {
             MaterialTags::Ignore => None,

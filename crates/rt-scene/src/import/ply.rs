@@ -1,8 +1,9 @@
 //! Stanford PLY meshes, ASCII or binary in either byte order: the header read line by
 //! line, the data element by element, every problem reported at its line and column
 //! (in the header and in ASCII data) or at its element and byte offset (in binary
-//! data). Works on the file's bytes as the importer hands them over; may not panic
-//! on any input, nor allocate by a count the header claims.
+//! data). Reads the file as the importer's stream (ASCII data line by line, so the
+//! text is never held whole; binary data is read into memory after the header); may
+//! not panic on any input, nor allocate by a count the header claims.
 //!
 //! This is an own parser rather than ply-rs-bw (which the workspace also has),
 //! because ply-rs-bw's errors give a line number at most, inside text that quotes its
@@ -22,9 +23,10 @@
 //! In ASCII data each element is one line (blank lines are skipped), and values must
 //! fit their declared types. Bytes after the last element of binary data are ignored.
 
+use super::stream::{Input, Lines};
 use super::{
     Collected, Corners, FaceSites, ImportOptions, ImportedMesh, Pending, Problem, Source, Words,
-    corner_end, fill, into_text, lines, not_utf8, shorten, span_of, words,
+    corner_end, fill, lines, not_utf8, shorten, span_of, words,
 };
 use crate::SceneError;
 use rt_math::{DVec2, DVec3};
@@ -36,65 +38,85 @@ const TYPE_NAMES: &str = "char, uchar, short, ushort, int, uint, float, double (
                           int16, uint16, int32, uint32, float32, float64)";
 
 pub(super) fn import(
-    data: Vec<u8>,
+    mut input: Input<'_>,
     file: &Source,
     options: &ImportOptions,
 ) -> Result<ImportedMesh, SceneError> {
     let name = file.name;
-    check_magic(&data).map_err(|(problem, text)| problem.into_error(name, text))?;
-    let Some(header_len) = header_end(&data) else {
+    // The header, up to and including its `end_header` line (or all of a file that has
+    // none), checked to start with `ply` once its first line is in.
+    let mut data = Vec::new();
+    let mut header_len = None;
+    loop {
+        let start = data.len();
+        let read = input.reader().read_until(b'\n', &mut data);
+        let n = read.map_err(|e| input.fail_in(Problem::Read(e), String::new()))?;
+        if start == 0 {
+            check_magic(&data, &input)?;
+        }
+        if n == 0 {
+            break;
+        }
+        if data[start..].trim_ascii() == b"end_header" {
+            header_len = Some(data.len());
+            break;
+        }
+    }
+    let Some(header_len) = header_len else {
         let valid = match std::str::from_utf8(&data) {
             Ok(all) => all,
             Err(e) => std::str::from_utf8(&data[..e.valid_up_to()]).unwrap_or_default(),
         };
-        return Err(Problem::at(
+        let problem = Problem::at(
             0..3,
             "the header has no `end_header` line",
             "the header that starts here never ends",
         )
         .with_help(
             "a PLY header ends with a line `end_header`, after the element and property lines",
-        )
-        .into_error(name, valid.to_owned()));
+        );
+        return Err(input.fail_in(problem, valid.to_owned()));
     };
     let header_text = match std::str::from_utf8(&data[..header_len]) {
-        Ok(text) => text,
+        Ok(text) => text.to_owned(),
         Err(e) => {
             let at = e.valid_up_to();
             let text = String::from_utf8_lossy(&data[..header_len]).into_owned();
-            return Err(not_utf8(at, data[at], "a PLY header is ASCII text").into_error(name, text));
+            let problem = not_utf8(at, data[at], "a PLY header is ASCII text");
+            return Err(input.fail_in(problem, text));
         }
     };
-    let header = match parse_header(header_text) {
+    let header = match parse_header(&header_text) {
         Ok(header) => header,
-        Err(problem) => return Err(problem.into_error(name, header_text.to_owned())),
+        Err(problem) => return Err(input.fail_in(problem, header_text)),
     };
     let layout = match layout(&header) {
         Ok(layout) => layout,
-        Err(problem) => return Err(problem.into_error(name, header_text.to_owned())),
+        Err(problem) => return Err(input.fail_in(problem, header_text)),
     };
     match header.encoding {
         Encoding::Ascii => {
-            let text = into_text(data, name, TEXT_HELP)?;
+            let body_len = input.size_hint().saturating_sub(header_len);
             let read = {
                 let mut body = Ascii {
-                    lines: lines(&text[header_len..]).map(|(a, l)| (a + header_len, l)),
-                    words: words("", 0),
+                    lines: input.lines(header_len),
+                    at: 0,
+                    pos: 0,
                     line: 0..0,
                 };
-                read_body(&mut body, &header, &layout, text.len() - header_len).and_then(|read| {
+                read_body(&mut body, &header, &layout, body_len).and_then(|read| {
                     body.rest()?;
-                    let sites = FaceSites::Text {
-                        text: &text,
-                        starts: Vec::new(),
-                    };
+                    let sites = FaceSites::Text { starts: Vec::new() };
                     finish(read, &header, &layout, sites, options)
                 })
             };
-            let pending = read.map_err(|problem| problem.into_error(name, text))?;
+            let pending = read.map_err(|problem| input.fail(problem, TEXT_HELP))?;
             pending.finish(name)
         }
         Encoding::Binary { big_endian } => {
+            if let Err(problem) = input.read_rest(&mut data) {
+                return Err(input.fail_in(problem, header_text));
+            }
             let mut body = Binary {
                 data: &data,
                 pos: header_len,
@@ -120,17 +142,16 @@ pub(super) fn import(
                         options,
                     )
                 });
-            let pending =
-                read.map_err(|problem| problem.into_error(name, header_text.to_owned()))?;
+            let pending = read.map_err(|problem| input.fail_in(problem, header_text))?;
             drop(data);
             pending.finish(name)
         }
     }
 }
 
-/// Checks the file starts with the line `ply`; else the problem and the text to show
-/// it in.
-fn check_magic(data: &[u8]) -> Result<(), (Problem, String)> {
+/// Checks the file, whose first line (at least) is `data`, starts with the line
+/// `ply`.
+fn check_magic(data: &[u8], input: &Input<'_>) -> Result<(), SceneError> {
     let end = data.iter().position(|&b| b == b'\n').unwrap_or(data.len());
     let first = &data[..end];
     if first.trim_ascii_end() == b"ply" {
@@ -139,10 +160,8 @@ fn check_magic(data: &[u8]) -> Result<(), (Problem, String)> {
     let help = "a PLY file starts with a line `ply`, then `format ascii 1.0` (or \
                 `binary_little_endian 1.0`, `binary_big_endian 1.0`)";
     if data.is_empty() {
-        return Err((
-            Problem::unplaced("the file is empty").with_help(help),
-            String::new(),
-        ));
+        let problem = Problem::unplaced("the file is empty").with_help(help);
+        return Err(input.fail_in(problem, String::new()));
     }
     let problem = match std::str::from_utf8(first) {
         Ok(line) if line.len() <= 200 => Problem::at(
@@ -153,19 +172,7 @@ fn check_magic(data: &[u8]) -> Result<(), (Problem, String)> {
         _ => Problem::unplaced("not a PLY file: the first line must be `ply`"),
     };
     let text = std::str::from_utf8(first).unwrap_or_default().to_owned();
-    Err((problem.with_help(help), text))
-}
-
-/// The length of the header, up to and including its `end_header` line.
-fn header_end(data: &[u8]) -> Option<usize> {
-    let mut start = 0;
-    for line in data.split_inclusive(|&b| b == b'\n') {
-        start += line.len();
-        if line.trim_ascii() == b"end_header" {
-            return Some(start);
-        }
-    }
-    None
+    Err(input.fail_in(problem.with_help(help), text))
 }
 
 /// A PLY scalar type.
@@ -749,17 +756,20 @@ fn truncated(e: &Element, index: usize, at: Option<(usize, usize)>) -> Problem {
 }
 
 /// ASCII data: one element a line.
-struct Ascii<'t, I> {
-    lines: I,
-    words: Words<'t>,
-    /// The current line.
+struct Ascii<'r> {
+    lines: Lines<'r>,
+    /// The byte offset of the current line in the file.
+    at: usize,
+    /// Where the next word of the current line starts in it.
+    pos: usize,
+    /// The current line's span in the file (see [`line_span`]).
     line: Range<usize>,
 }
 
-impl<'t, I: Iterator<Item = (usize, &'t str)>> Ascii<'t, I> {
+impl Ascii<'_> {
     /// Checks nothing but blank lines follows the last element.
     fn rest(&mut self) -> Result<(), Problem> {
-        for (at, line) in self.lines.by_ref() {
+        while let Some((at, line)) = self.lines.next_line()? {
             if !line.trim_ascii().is_empty() {
                 return Err(Problem::at(
                     line_span(line, at),
@@ -773,12 +783,26 @@ impl<'t, I: Iterator<Item = (usize, &'t str)>> Ascii<'t, I> {
     }
 }
 
-impl<'t, I: Iterator<Item = (usize, &'t str)>> Data for Ascii<'t, I> {
+/// The next word of `line` (which starts at byte `base` of the file) from `*pos` on,
+/// with its offset in the file; moves `*pos` past it.
+fn next_word<'l>(line: &'l str, pos: &mut usize, base: usize) -> Option<(usize, &'l str)> {
+    let mut ws = Words {
+        line,
+        pos: *pos,
+        base,
+    };
+    let word = ws.next();
+    *pos = ws.pos;
+    word
+}
+
+impl Data for Ascii<'_> {
     fn start(&mut self, e: &Element, index: usize) -> Result<(), Problem> {
-        for (at, line) in self.lines.by_ref() {
+        while let Some((at, line)) = self.lines.next_line()? {
             if !line.trim_ascii().is_empty() {
-                self.words = words(line, at);
                 self.line = line_span(line, at);
+                self.at = at;
+                self.pos = 0;
                 return Ok(());
             }
         }
@@ -792,7 +816,7 @@ impl<'t, I: Iterator<Item = (usize, &'t str)>> Data for Ascii<'t, I> {
         index: usize,
         p: &Property,
     ) -> Result<(Number, Site), Problem> {
-        let Some((at, word)) = self.words.next() else {
+        let Some((at, word)) = next_word(self.lines.current(), &mut self.pos, self.at) else {
             return Err(Problem::at(
                 self.line.clone(),
                 format!("{} {index} ends before its property `{}`", e.name, p.name),
@@ -851,7 +875,7 @@ impl<'t, I: Iterator<Item = (usize, &'t str)>> Data for Ascii<'t, I> {
     }
 
     fn finish(&mut self, e: &Element, index: usize) -> Result<(), Problem> {
-        match self.words.next() {
+        match next_word(self.lines.current(), &mut self.pos, self.at) {
             None => Ok(()),
             Some((at, word)) => Err(Problem::at(
                 span_of(at, word),
@@ -1131,7 +1155,7 @@ fn finish(
     read: Read,
     header: &Header,
     layout: &Layout,
-    mut sites: FaceSites<'_>,
+    mut sites: FaceSites,
     options: &ImportOptions,
 ) -> Result<Pending, Problem> {
     if read.faces.is_empty() {
