@@ -131,12 +131,33 @@ pub fn write_image(
     Ok(())
 }
 
-fn encode_png<W: Write + Seek>(film: &Film, tonemap: &ToneMap, out: &mut W) -> Result<(), String> {
-    let bytes = tonemap.to_rgb8(film);
-    let img = image::RgbImage::from_raw(film.width(), film.height(), bytes)
-        .ok_or_else(|| "image buffer has the wrong size".to_owned())?;
-    img.write_to(out, image::ImageFormat::Png)
-        .map_err(|e| e.to_string())
+/// Writes `film` as an 8-bit RGB PNG a row at a time, so no image-sized buffer is
+/// allocated after a render (a long render of a large image must not end in an
+/// out-of-memory abort): the png crate's stream writer filters, compresses and writes
+/// the data in chunks as the rows come. The settings are those of `image`'s PNG
+/// encoder by default (balanced compression, adaptive filters).
+fn encode_png<W: Write>(film: &Film, tonemap: &ToneMap, out: &mut W) -> Result<(), String> {
+    let text = |e: png::EncodingError| e.to_string();
+    let (w, h) = (film.width(), film.height());
+    let mut encoder = png::Encoder::new(out, w, h);
+    encoder.set_color(png::ColorType::Rgb);
+    encoder.set_depth(png::BitDepth::Eight);
+    encoder.set_compression(png::Compression::Balanced);
+    encoder.set_filter(png::Filter::Adaptive);
+    let mut writer = encoder.write_header().map_err(text)?;
+    let mut stream = writer.stream_writer().map_err(text)?;
+    let mapping = tonemap.mapping(film);
+    let row_len = 3 * w as usize;
+    let mut row = Vec::new();
+    row.try_reserve_exact(row_len)
+        .map_err(|_| format!("no memory for a row of {row_len} bytes"))?;
+    row.resize(row_len, 0);
+    for y in 0..h {
+        mapping.row(film, y, &mut row);
+        stream.write_all(&row).map_err(|e| e.to_string())?;
+    }
+    stream.finish().map_err(text)?;
+    writer.finish().map_err(text)
 }
 
 fn encode_exr<W: Write + Seek>(film: &Film, out: &mut W) -> Result<(), String> {

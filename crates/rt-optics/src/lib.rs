@@ -25,7 +25,7 @@ pub use material::{Material, named_ior};
 pub use render::{ImageSettings, Renderer};
 pub use scene::{Bounce, Refraction, Scene, ShadowRule, TraceOptions, fresnel_reflectance};
 pub use texture::Texture;
-pub use tonemap::ToneMap;
+pub use tonemap::{Rgb8Mapping, ToneMap};
 
 /// A linear RGB colour or intensity; components are usually in `0..=1` but light
 /// intensities may exceed 1.

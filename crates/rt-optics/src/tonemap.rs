@@ -25,6 +25,18 @@ impl Default for ToneMap {
 impl ToneMap {
     /// The image as 8-bit RGB, row-major, 3 bytes a pixel.
     pub fn to_rgb8(&self, film: &Film) -> Vec<u8> {
+        let mapping = self.mapping(film);
+        film.pixels()
+            .iter()
+            .flatten()
+            .map(|&v| mapping.encode(v))
+            .collect()
+    }
+
+    /// The mapping for `film` (for [`ToneMap::Normalize`], with the film's largest
+    /// component found once), to encode it a row at a time ([`Rgb8Mapping::row`])
+    /// without an image-sized buffer.
+    pub fn mapping(&self, film: &Film) -> Rgb8Mapping {
         let scale = match *self {
             ToneMap::Normalize => {
                 let max = film.max_component();
@@ -32,17 +44,42 @@ impl ToneMap {
             }
             ToneMap::Srgb { exposure } => exposure.exp2(),
         };
-        let srgb = matches!(self, ToneMap::Srgb { .. });
-        film.pixels()
-            .iter()
-            .flatten()
-            .map(|&v| {
-                let v = (f64::from(v) * scale).clamp(0.0, 1.0);
-                let v = if srgb { srgb_encode(v) } else { v };
-                // In 0..=255 after the clamp, so the cast cannot truncate.
-                (v * 255.0).round() as u8
-            })
-            .collect()
+        Rgb8Mapping {
+            scale,
+            srgb: matches!(self, ToneMap::Srgb { .. }),
+        }
+    }
+}
+
+/// A [`ToneMap`] fixed for one film: linear values to 8-bit display values.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Rgb8Mapping {
+    scale: f64,
+    srgb: bool,
+}
+
+impl Rgb8Mapping {
+    /// One linear component as an 8-bit value.
+    #[inline]
+    pub fn encode(&self, v: f32) -> u8 {
+        let v = (f64::from(v) * self.scale).clamp(0.0, 1.0);
+        let v = if self.srgb { srgb_encode(v) } else { v };
+        // In 0..=255 after the clamp, so the cast cannot truncate.
+        (v * 255.0).round() as u8
+    }
+
+    /// Row `y` of `film` as 8-bit RGB into `out`, 3 bytes a pixel; `out` must hold
+    /// `3 * width` bytes (a shorter one gets the row's first pixels, a longer one
+    /// keeps the rest).
+    pub fn row(&self, film: &Film, y: u32, out: &mut [u8]) {
+        let w = film.width() as usize;
+        let start = y as usize * w;
+        let pixels = film.pixels().get(start..start + w).unwrap_or_default();
+        for (bytes, pixel) in out.chunks_exact_mut(3).zip(pixels) {
+            for (b, &v) in bytes.iter_mut().zip(pixel) {
+                *b = self.encode(v);
+            }
+        }
     }
 }
 
@@ -79,5 +116,33 @@ mod tests {
         let srgb = ToneMap::Srgb { exposure: -1.0 }.to_rgb8(&film);
         assert_eq!(srgb[3], 255);
         assert_eq!(srgb[0], (srgb_encode(0.25) * 255.0).round() as u8);
+    }
+
+    #[test]
+    fn rows_are_the_image_a_row_at_a_time() {
+        let mut film = Film::new(3, 2);
+        let values: Vec<[f32; 3]> = (0..6)
+            .map(|i| [i as f32 * 0.3, 1.0 - i as f32 * 0.1, 0.05])
+            .collect();
+        film.put_tile(
+            Tile {
+                x: 0,
+                y: 0,
+                width: 3,
+                height: 2,
+            },
+            &values,
+        );
+        for tonemap in [ToneMap::Normalize, ToneMap::Srgb { exposure: 0.5 }] {
+            let whole = tonemap.to_rgb8(&film);
+            let mapping = tonemap.mapping(&film);
+            let mut rows = Vec::new();
+            for y in 0..2 {
+                let mut row = [0u8; 9];
+                mapping.row(&film, y, &mut row);
+                rows.extend(row);
+            }
+            assert_eq!(rows, whole, "{tonemap:?}");
+        }
     }
 }
