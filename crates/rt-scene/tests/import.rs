@@ -1175,6 +1175,17 @@ fn mutate(base: &[u8], rng: &mut Lcg) -> Vec<u8> {
     bytes
 }
 
+/// How [`random_damage_never_panics`] damages a file.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Damage {
+    /// The file's bytes.
+    Plain,
+    /// The bytes, then gzip-compressed.
+    Text,
+    /// The gzip-compressed bytes.
+    Stream,
+}
+
 #[test]
 fn random_damage_never_panics() {
     let obj = std::fs::read(data("cube.obj")).expect("readable");
@@ -1207,10 +1218,24 @@ fn random_damage_never_panics() {
         .and_then(|n| n.parse().ok())
         .unwrap_or(700);
     let (mut ok, mut failed) = (0, 0);
-    for (name, base) in &bases {
-        parse_mesh(base, name, None, &options).expect("every base file is valid");
+    // Each base also compressed: damaged before compression (the stream decoder hands
+    // the parsers damaged text) and after (the decoder meets a damaged stream).
+    let kinds = [Damage::Plain, Damage::Text, Damage::Stream];
+    for ((name, base), kind) in bases.iter().flat_map(|b| kinds.map(|k| (b, k))) {
+        let name = match kind {
+            Damage::Plain => name.to_string(),
+            Damage::Text | Damage::Stream => format!("{name}.gz"),
+        };
+        let name = name.as_str();
+        let packed = gzip(base);
+        let valid = if kind == Damage::Plain { base } else { &packed };
+        parse_mesh(valid, name, None, &options).expect("every base file is valid");
         for case in 0..cases {
-            let bytes = mutate(base, &mut rng);
+            let bytes = match kind {
+                Damage::Plain => mutate(base, &mut rng),
+                Damage::Text => gzip(&mutate(base, &mut rng)),
+                Damage::Stream => mutate(&packed, &mut rng),
+            };
             let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
                 let result = parse_mesh(&bytes, name, None, &options);
                 // Rendering must not panic either, whatever the span.
