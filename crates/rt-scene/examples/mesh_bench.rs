@@ -9,7 +9,9 @@
 //! made, and obvhs's own CWBVH (its builder, its traversal) of the same rays with its
 //! bare `f32` Möller-Trumbore triangle test, so the cost of our layers shows as a
 //! ratio; the
-//! process's peak memory per triangle while importing and building; and the memory
+//! process's peak memory per triangle while importing and building (the peak resident
+//! set above the one before the import, once the costs that do not grow with the mesh,
+//! the thread pool and the import's code, are in place: see `warm_up`); and the memory
 //! the built mesh holds per triangle.
 //!
 //! Ray sets (fixed, seeded):
@@ -131,14 +133,56 @@ fn import_measured(path: &str, compact: bool) -> (Mesh, Duration, u64) {
     (imported.mesh, time, peak)
 }
 
+/// Imports a tetrahedron in the model's format (by its name: OBJ or ASCII PLY,
+/// gzip-compressed or not), in both layouts, through the file path a model takes.
+fn warm_up(model: &str) {
+    let lower = model.to_ascii_lowercase();
+    let gz = lower.ends_with(".gz");
+    let (ext, text) = if lower.trim_end_matches(".gz").ends_with(".obj") {
+        (
+            "obj",
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n",
+        )
+    } else {
+        (
+            "ply",
+            "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\n\
+             property float z\nelement face 4\nproperty list uchar int vertex_indices\n\
+             end_header\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n",
+        )
+    };
+    let bytes = if gz {
+        use std::io::Write;
+        let mut encoder = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::default());
+        encoder.write_all(text.as_bytes()).unwrap();
+        encoder.finish().unwrap()
+    } else {
+        text.as_bytes().to_vec()
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir
+        .path()
+        .join(format!("warm-up.{ext}{}", if gz { ".gz" } else { "" }));
+    std::fs::write(&file, bytes).unwrap();
+    for compact in [true, false] {
+        let options = ImportOptions::default().with_compact(compact);
+        let imported = load_mesh(&file, &options).unwrap_or_else(|e| panic!("{}", e.one_line()));
+        std::hint::black_box(imported);
+    }
+}
+
 fn main() {
     let path = std::env::args()
         .nth(1)
         .expect("usage: mesh_bench MODEL.ply[.gz]");
 
-    // The thread pool the BVH builder runs on is the process's, not the mesh's: start
-    // it (each worker with its allocator arena) before memory is measured.
+    // What an import costs whatever the mesh's size is the process's, not the mesh's:
+    // the thread pool the BVH builder runs on (each worker with its allocator arena),
+    // and the pages of code an import runs, read in on their first use (about 0.5 MB,
+    // half the peak of importing a 100-triangle PLY file). Both are in place before
+    // memory is measured, so the figures per triangle are what each triangle adds.
     rayon::broadcast(|_| std::hint::black_box(vec![0u8; 64]));
+    warm_up(&path);
     // Compact first, while the process is small; then the default layout.
     let (compact, _, compact_peak) = import_measured(&path, true);
     // `MESH_BENCH_IMPORT_ONLY=1`: stop here (to profile the import's memory, e.g.
