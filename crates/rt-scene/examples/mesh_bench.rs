@@ -183,17 +183,20 @@ fn main() {
     // memory is measured, so the figures per triangle are what each triangle adds.
     rayon::broadcast(|_| std::hint::black_box(vec![0u8; 64]));
     warm_up(&path);
-    // Compact first, while the process is small; then the default layout.
-    let (compact, _, compact_peak) = import_measured(&path, true);
-    // `MESH_BENCH_IMPORT_ONLY=1`: stop here (to profile the import's memory, e.g.
-    // with `valgrind --tool=massif`).
-    if std::env::var_os("MESH_BENCH_IMPORT_ONLY").is_some() {
+    // `MESH_BENCH_IMPORT_ONLY=compact` (or `fast`): import in that layout and stop
+    // (to profile the import's memory, e.g. with `valgrind --tool=massif`).
+    if let Some(layout) = std::env::var_os("MESH_BENCH_IMPORT_ONLY") {
+        let compact = layout != "fast";
+        let (mesh, _, peak) = import_measured(&path, compact);
+        let layout = if compact { "compact" } else { "fast" };
         println!(
-            "compact import: peak {} bytes per triangle",
-            compact_peak / compact.triangle_count() as u64
+            "{layout} import: peak {} bytes per triangle",
+            peak / mesh.triangle_count() as u64
         );
         return;
     }
+    // Compact first, while the process is small; then the default layout.
+    let (compact, _, compact_peak) = import_measured(&path, true);
     let (mesh, import_time, peak) = import_measured(&path, false);
     let n = mesh.triangle_count();
     // Build time alone: rebuild from the mesh's own points and triangles with our
