@@ -771,6 +771,42 @@ fn streamed_files_report_what_a_whole_file_reader_would() {
     assert!(err.one_line().ends_with("the file is not UTF-8 text"));
 }
 
+/// A named pipe cannot be read twice: it is read whole first, so its errors are still
+/// shown in its text, and no second read blocks waiting for a writer.
+#[cfg(unix)]
+#[test]
+fn a_named_pipe_is_read_once() {
+    let dir = tempfile::tempdir().expect("temporary folder");
+    let fifo = dir.path().join("pipe.obj");
+    let made = std::process::Command::new("mkfifo")
+        .arg(&fifo)
+        .status()
+        .expect("mkfifo runs");
+    assert!(made.success(), "mkfifo failed");
+    let writer = {
+        let fifo = fifo.clone();
+        // Opening a pipe for writing waits for the reader.
+        std::thread::spawn(move || std::fs::write(fifo, "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n"))
+    };
+    let (send, receive) = std::sync::mpsc::channel();
+    let path = fifo.clone();
+    std::thread::spawn(move || {
+        let result = load_mesh(&path, &ImportOptions::default()).map(|_| ());
+        let _ = send.send(result.map_err(|e| e.one_line()));
+    });
+    let result = receive
+        .recv_timeout(std::time::Duration::from_secs(30))
+        .expect("the import of a pipe finishes");
+    writer.join().expect("writer").expect("writes");
+    assert_eq!(
+        result,
+        Err(format!(
+            "{}:4:7: face uses vertex 9, but the file has only 3 vertices",
+            fifo.display()
+        ))
+    );
+}
+
 #[test]
 fn missing_and_unreadable_files_are_io_errors() {
     let dir = tempfile::tempdir().expect("temporary folder");

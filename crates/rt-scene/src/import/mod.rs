@@ -238,6 +238,16 @@ fn import(
     let Some((format, gzip)) = MeshFormat::from_name(name) else {
         return Err(unknown_format(name));
     };
+    // Only a regular file is streamed: an error reads it again, which a pipe or a
+    // device could not give (or would block on). Anything else is read whole first.
+    let whole;
+    let origin = match origin {
+        Origin::File(path) if !std::fs::metadata(path).is_ok_and(|m| m.is_file()) => {
+            whole = std::fs::read(path).map_err(|e| SceneError::file_io("mesh file", name, &e))?;
+            Origin::Memory(&whole)
+        }
+        origin => origin,
+    };
     let input = Input::open(origin, gzip, name)?;
     let file = Source { name, folder };
     match format {

@@ -5,7 +5,8 @@
 //! while the file is parsed; the import's peak is then in the BVH build.
 //!
 //! Only an error needs the whole text, for its snippet (and to place a face's problem
-//! at its word): [`Input::fail`] reads the file again. It reports what a reader that
+//! at its word): [`Input::fail`] reads the file again. (So only regular files are
+//! streamed; the importer reads a pipe or a device whole first.) It reports what a reader that
 //! first unpacked and checked the whole file would: a gzip stream that is truncated or
 //! corrupt, then a byte that is not UTF-8, before any problem found in the text.
 
