@@ -181,22 +181,24 @@ impl Mesh {
             Aabb::from_corners(a.min(b).min(c), a.max(b).max(c))
         };
         let (bvh, order) = Bvh::build(triangles.len(), box_of, kind);
-        // Each array is put in the tree's order and the old one freed at once (a
-        // shadowed binding would keep it to the end of the function, through the
-        // allocation of the corners below).
-        let triangles = in_order(triangles, &order);
-        let tags = tags.map_or_else(Vec::new, |t| in_order(t, &order));
-        let uvs = if uvs.is_empty() {
-            uvs
-        } else {
-            in_order(uvs, &order)
+        // In the tree's order; the old order is freed here, not kept (as a shadowed
+        // binding would be) through the allocation of the corners below.
+        let triangles: Vec<[u32; 3]> = {
+            let old = triangles;
+            order.iter().map(|&i| old[i as usize]).collect()
         };
         // With no face map (every face one triangle), the face of a triangle is its
         // input index.
+        let tags = tags.map_or_else(Vec::new, |t| order.iter().map(|&i| t[i as usize]).collect());
+        let uvs = if uvs.is_empty() {
+            uvs
+        } else {
+            order.iter().map(|&i| uvs[i as usize]).collect()
+        };
         let faces = if faces.is_empty() {
             order
         } else {
-            in_order(faces, &order)
+            order.iter().map(|&i| faces[i as usize]).collect()
         };
         // A compact mesh reads corners through the point indices: number the points
         // in the order the triangles (in BVH order) first use them, so that corners
@@ -680,12 +682,6 @@ pub enum Crossings {
 /// True if every directed edge appears once and its reverse once.
 /// Renumbers the points in the order `triangles` first use them; points no triangle
 /// uses keep their relative order at the end.
-/// `values` in the order `order` gives (element `k` is `values[order[k]]`); `values`
-/// is freed on return.
-fn in_order<T: Copy>(values: Vec<T>, order: &[u32]) -> Vec<T> {
-    order.iter().map(|&i| values[i as usize]).collect()
-}
-
 fn renumber_points(
     points: Vec<DVec3>,
     normals: Option<Vec<DVec3>>,
