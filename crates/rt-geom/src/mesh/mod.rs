@@ -181,8 +181,8 @@ impl Mesh {
             Aabb::from_corners(a.min(b).min(c), a.max(b).max(c))
         };
         let (bvh, order) = Bvh::build(triangles.len(), box_of, kind);
-        // In the tree's order; the old order is freed here, not kept (as a shadowed
-        // binding would be) through the allocation of the corners below.
+        // Each array in the tree's order; the old order is freed at once, not kept
+        // (as a shadowed binding would be) through the allocation of the corners below.
         let triangles: Vec<[u32; 3]> = {
             let old = triangles;
             order.iter().map(|&i| old[i as usize]).collect()
@@ -193,12 +193,16 @@ impl Mesh {
         let uvs = if uvs.is_empty() {
             uvs
         } else {
-            order.iter().map(|&i| uvs[i as usize]).collect()
+            let old = uvs;
+            order.iter().map(|&i| old[i as usize]).collect()
         };
         let faces = if faces.is_empty() {
             order
         } else {
-            order.iter().map(|&i| faces[i as usize]).collect()
+            let old = faces;
+            let faces = order.iter().map(|&i| old[i as usize]).collect();
+            drop(order);
+            faces
         };
         // A compact mesh reads corners through the point indices: number the points
         // in the order the triangles (in BVH order) first use them, so that corners
