@@ -163,15 +163,17 @@ impl<'a> Input<'a> {
         }
     }
 
-    /// The error for `problem`, found in a file that is not all text (a binary PLY
-    /// file): shown in `text` (its header), unless the gzip stream the file is
-    /// turns out truncated or corrupt.
+    /// The error for `problem`, found in a PLY file's header or binary data: shown in
+    /// `text` (the header), unless the gzip stream the file is turns out truncated or
+    /// corrupt (only a gzip file is read again).
     pub(crate) fn fail_in(&self, problem: Problem, text: String) -> SceneError {
         if let Problem::Done(err) = problem {
             return err;
         }
-        if let Err(err) = self.read_again() {
-            return err;
+        if self.gzip {
+            if let Err(err) = self.read_again() {
+                return err;
+            }
         }
         match problem {
             Problem::Read(e) => SceneError::file_io("mesh file", self.name, &e),
