@@ -1245,3 +1245,43 @@ fn meshes_shade_smoothly_inside_groups_and_set_operations() {
         assert!(worst < 1e-9, "{name}: off by {worst}");
     }
 }
+
+/// The intensity cutoff applies to the matte term as it does to rays: light that
+/// would reach the eye with a weight `opacity * matte * intensity` whose every
+/// component is below `min_intensity` is not gathered (no shadow rays are cast for
+/// it), and is gathered from the cutoff up, or for any weight with the cutoff off.
+#[test]
+fn a_matte_term_below_the_intensity_cutoff_is_dropped() {
+    // The axis ray meets the ball at (0, 0, -4) head on, 5 from the light: the light
+    // there is 25 / 5^2 = 1, so a lit pixel is the matte weight itself.
+    let light = Light::Point {
+        position: DVec3::new(0.0, 0.0, 1.0),
+        colour: Rgb::splat(25.0),
+    };
+    let axis = Ray::new(DVec3::ZERO, DVec3::NEG_Z);
+    let mut scratch = Vec::new();
+    let seen = |matte: f64, opacity: f64, min_intensity: f64, scratch: &mut Vec<Hit>| {
+        let material = Material {
+            matte: Rgb::new(matte, 0.0, 0.0),
+            opacity,
+            ..Material::DEFAULT
+        };
+        let mut s = scene(
+            vec![ball(DVec3::new(0.0, 0.0, -5.0), 1.0, 0)],
+            vec![material],
+            vec![light],
+        );
+        s.options.min_intensity = min_intensity;
+        s.trace(&axis, Rgb::ONE, scratch)
+    };
+    let close = |got: Rgb, want: f64| (got - Rgb::new(want, 0.0, 0.0)).abs().max_element() < 1e-12;
+    // Opaque: the weight is the matte colour.
+    assert_eq!(seen(0.0009, 1.0, 0.001, &mut scratch), Rgb::ZERO);
+    assert!(close(seen(0.001, 1.0, 0.001, &mut scratch), 0.001));
+    assert!(close(seen(0.0011, 1.0, 0.001, &mut scratch), 0.0011));
+    assert!(close(seen(0.0009, 1.0, 0.0, &mut scratch), 0.0009));
+    // Half transparent: the weight is halved, so a matte of 0.0019 is dropped (the ray
+    // through the ball still goes on, and finds nothing behind it).
+    assert_eq!(seen(0.0019, 0.5, 0.001, &mut scratch), Rgb::ZERO);
+    assert!(close(seen(0.0021, 0.5, 0.001, &mut scratch), 0.5 * 0.0021));
+}
