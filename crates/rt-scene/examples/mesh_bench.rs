@@ -12,7 +12,8 @@
 //! process's peak memory per triangle while importing and building (the peak resident
 //! set above the one before the import, once the costs that do not grow with the mesh,
 //! the thread pool and the import's code, are in place: see `warm_up`); and the memory
-//! the built mesh holds per triangle.
+//! the built mesh holds per triangle. The four traversals of a ray set take turns,
+//! five rounds each, and each reports its best round (see `throughputs`).
 //!
 //! Ray sets (fixed, seeded):
 //! - camera: 1024 x 1024 pinhole, one ray per pixel centre, vertical field of view 40
@@ -81,26 +82,38 @@ fn incoherent_rays(lo: DVec3, hi: DVec3, c: DVec3, r: f64) -> Vec<Ray> {
         .collect()
 }
 
-/// Runs `trace` over every ray on a pool of `threads`; returns Mrays/s and the number
-/// of hits (a checksum that also keeps the work from being optimised away).
-fn throughput(rays: &[Ray], threads: usize, trace: impl Fn(&Ray) -> bool + Sync) -> (f64, usize) {
+/// A traversal under test: traces one ray, returns whether it hit.
+type Trace<'a> = &'a (dyn Fn(&Ray) -> bool + Sync);
+
+/// Runs each of `traces` over every ray on a pool of `threads`; returns for each its
+/// Mrays/s and its number of hits (a checksum that also keeps the work from being
+/// optimised away). The traces take turns, one pass over the rays each per round, and
+/// each keeps its best round: the machine is shared and noisy, and a burst of noise
+/// then slows one round of every trace rather than every round of one, so the ratios
+/// between them are measured side by side.
+fn throughputs(rays: &[Ray], threads: usize, traces: &[Trace]) -> Vec<(f64, usize)> {
+    const ROUNDS: usize = 5;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
         .unwrap();
-    let mut best = Duration::MAX;
-    let mut hits = 0;
-    // The best of three runs: the machine is shared and noisy.
-    for _ in 0..3 {
-        let start = Instant::now();
-        hits = pool.install(|| {
-            rays.par_chunks(4096)
-                .map(|c| c.iter().filter(|r| trace(r)).count())
-                .sum()
-        });
-        best = best.min(start.elapsed());
+    let mut best = vec![Duration::MAX; traces.len()];
+    let mut hits = vec![0; traces.len()];
+    for _ in 0..ROUNDS {
+        for (k, trace) in traces.iter().enumerate() {
+            let start = Instant::now();
+            hits[k] = pool.install(|| {
+                rays.par_chunks(4096)
+                    .map(|c| c.iter().filter(|r| trace(r)).count())
+                    .sum()
+            });
+            best[k] = best[k].min(start.elapsed());
+        }
     }
-    (rays.len() as f64 / best.as_secs_f64() / 1e6, hits)
+    best.iter()
+        .zip(hits)
+        .map(|(t, h)| (rays.len() as f64 / t.as_secs_f64() / 1e6, h))
+        .collect()
 }
 
 /// A line of `/proc/self/status` in bytes (`VmHWM`: peak resident set, `VmRSS`: now).
@@ -285,23 +298,27 @@ fn main() {
     );
     for (name, rays) in &sets {
         for threads in [1, 2] {
-            let (ours, ours_hits) = throughput(rays, threads, |ray| {
-                mesh.closest_hit(ray, 0.0, f64::INFINITY).is_some()
-            });
-            let (small, small_hits) = throughput(rays, threads, |ray| {
-                compact.closest_hit(ray, 0.0, f64::INFINITY).is_some()
-            });
-            let (on_ploc, ploc_hits) = throughput(rays, threads, |ray| {
-                ploc_mesh.closest_hit(ray, 0.0, f64::INFINITY).is_some()
-            });
-            assert_eq!(ours_hits, ploc_hits, "both trees find the same hits");
-            let (theirs, their_hits) = throughput(rays, threads, |ray| {
+            let ours = |ray: &Ray| mesh.closest_hit(ray, 0.0, f64::INFINITY).is_some();
+            let small = |ray: &Ray| compact.closest_hit(ray, 0.0, f64::INFINITY).is_some();
+            let on_ploc = |ray: &Ray| ploc_mesh.closest_hit(ray, 0.0, f64::INFINITY).is_some();
+            let theirs = |ray: &Ray| {
                 let o = ray.origin.as_vec3();
                 let d = ray.dir.as_vec3();
                 let r32 = Ray32::new_inf(o.into(), d.into());
                 let mut hit = RayHit::none();
                 bare.ray_traverse(r32, &mut hit, |r, i| tris[i].intersect(r))
-            });
+            };
+            let measured = throughputs(rays, threads, &[&ours, &small, &on_ploc, &theirs]);
+            let [
+                (ours, ours_hits),
+                (small, small_hits),
+                (on_ploc, ploc_hits),
+                (theirs, their_hits),
+            ] = measured[..]
+            else {
+                unreachable!("four traces measured")
+            };
+            assert_eq!(ours_hits, ploc_hits, "both trees find the same hits");
             assert_eq!(ours_hits, small_hits, "both layouts find the same hits");
             println!(
                 "  {name:<10} {threads} thread{}: ours {ours:7.2} Mrays/s (compact {small:5.2}, on obvhs's tree {on_ploc:5.2}), bare obvhs {theirs:7.2} Mrays/s, ratio {:.2} (compact {:.2}, on obvhs's tree {:.2}) (hits {ours_hits} / {their_hits})",
