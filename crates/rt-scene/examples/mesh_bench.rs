@@ -4,9 +4,10 @@
 //!
 //! For one model it reports: import time; mesh build time (BVH and all) at 1 and 2
 //! threads with our builder and with obvhs's PLOC builder; Mrays/s of our closest-hit
-//! query at 1 and 2 threads for two ray sets, and beside them, in the same run,
-//! our closest hit on a compact mesh and on a mesh whose tree obvhs's PLOC builder
-//! made, and obvhs's own CWBVH (its builder, its traversal) of the same rays with its
+//! query at 1 and 2 threads for two ray sets on the mesh in the layout its size gets
+//! by default (see `rt_geom::mesh::COMPACT_FROM`), and beside them, in the same run,
+//! our closest hit on the mesh in the other layout and on a mesh whose tree obvhs's
+//! PLOC builder made, and obvhs's own CWBVH (its builder, its traversal) of the same rays with its
 //! bare `f32` Möller-Trumbore triangle test, so the cost of our layers shows as a
 //! ratio; the
 //! process's peak memory per triangle while importing and building (the peak resident
@@ -208,10 +209,31 @@ fn main() {
         );
         return;
     }
-    // Compact first, while the process is small; then the default layout.
-    let (compact, _, compact_peak) = import_measured(&path, true);
-    let (mesh, import_time, peak) = import_measured(&path, false);
-    let n = mesh.triangle_count();
+    // Compact first, while the process is small; then the fast layout. "Ours" below
+    // is the layout a mesh of this size gets without a choice, the other is beside it.
+    let (compact, compact_time, compact_peak) = import_measured(&path, true);
+    let (fast, fast_time, fast_peak) = import_measured(&path, false);
+    let n = fast.triangle_count();
+    let default_compact = n >= rt_geom::mesh::COMPACT_FROM;
+    let (mesh, import_time, peak, other, other_peak, other_name) = if default_compact {
+        (
+            &compact,
+            compact_time,
+            compact_peak,
+            &fast,
+            fast_peak,
+            "fast",
+        )
+    } else {
+        (
+            &fast,
+            fast_time,
+            fast_peak,
+            &compact,
+            compact_peak,
+            "compact",
+        )
+    };
     // Build time alone: rebuild from the mesh's own points and triangles with our
     // builder and with obvhs's, at 1 and 2 threads (obvhs's PLOC runs on the rayon pool
     // where it can); the best of three runs each.
@@ -289,7 +311,7 @@ fn main() {
     );
     println!(
         "  without a choice, a mesh of this size is built {} (compact from {} triangles)",
-        if n >= rt_geom::mesh::COMPACT_FROM {
+        if default_compact {
             "compact"
         } else {
             "in the fast layout"
@@ -299,7 +321,7 @@ fn main() {
     for (name, rays) in &sets {
         for threads in [1, 2] {
             let ours = |ray: &Ray| mesh.closest_hit(ray, 0.0, f64::INFINITY).is_some();
-            let small = |ray: &Ray| compact.closest_hit(ray, 0.0, f64::INFINITY).is_some();
+            let small = |ray: &Ray| other.closest_hit(ray, 0.0, f64::INFINITY).is_some();
             let on_ploc = |ray: &Ray| ploc_mesh.closest_hit(ray, 0.0, f64::INFINITY).is_some();
             let theirs = |ray: &Ray| {
                 let o = ray.origin.as_vec3();
@@ -321,7 +343,7 @@ fn main() {
             assert_eq!(ours_hits, ploc_hits, "both trees find the same hits");
             assert_eq!(ours_hits, small_hits, "both layouts find the same hits");
             println!(
-                "  {name:<10} {threads} thread{}: ours {ours:7.2} Mrays/s (compact {small:5.2}, on obvhs's tree {on_ploc:5.2}), bare obvhs {theirs:7.2} Mrays/s, ratio {:.2} (compact {:.2}, on obvhs's tree {:.2}) (hits {ours_hits} / {their_hits})",
+                "  {name:<10} {threads} thread{}: ours {ours:7.2} Mrays/s ({other_name} {small:5.2}, on obvhs's tree {on_ploc:5.2}), bare obvhs {theirs:7.2} Mrays/s, ratio {:.2} ({other_name} {:.2}, on obvhs's tree {:.2}) (hits {ours_hits} / {their_hits})",
                 if threads == 1 { " " } else { "s" },
                 ours / theirs,
                 small / theirs,
@@ -331,10 +353,10 @@ fn main() {
     }
     let per = |bytes: u64| bytes as f64 / n as f64;
     println!(
-        "  peak memory while importing and building: {:.0} bytes per triangle (compact {:.0}); held by the built mesh (arrays and BVH): {:.0} bytes per triangle (compact {:.0})",
+        "  peak memory while importing and building: {:.0} bytes per triangle ({other_name} {:.0}); held by the built mesh (arrays and BVH): {:.0} bytes per triangle ({other_name} {:.0})",
         per(peak),
-        per(compact_peak),
+        per(other_peak),
         per(mesh.heap_bytes() as u64),
-        per(compact.heap_bytes() as u64),
+        per(other.heap_bytes() as u64),
     );
 }

@@ -11,7 +11,7 @@ use std::fmt;
 
 /// From this many triangles, a mesh is built compact unless the builder is told
 /// otherwise (see [`MeshBuilder::compact`]).
-pub const COMPACT_FROM: usize = 500_000;
+pub const COMPACT_FROM: usize = 10_000;
 
 /// A face whose area (or, for a polygon, whose smallest fan triangle's area) is below
 /// this fraction of its longest edge squared counts as degenerate.
@@ -243,16 +243,19 @@ impl MeshBuilder {
 
     /// Builds a compact mesh: triangles keep only their point indices, so the mesh
     /// holds about 40 bytes per triangle (BVH included) instead of about 110, for up
-    /// to about 13% lower ray throughput, 0-4% for most ray sets measured (corner
+    /// to about 9% lower ray throughput, 0-5% for most ray sets measured (corner
     /// positions are then read through the indices instead of from a copy per
     /// triangle in BVH order; `cargo xtask bench-meshes` measures both). Embree's
     /// `RTC_SCENE_FLAG_COMPACT` makes the same trade.
     ///
     /// Without a choice ([`MeshBuilder::with_compact`]), a mesh of [`COMPACT_FROM`]
     /// triangles or more is built compact: there the memory saved (about 70 bytes per
-    /// triangle, 60 MB for the Stanford dragon) outweighs a few percent of ray speed
-    /// (measured on the 871,414-triangle dragon: the same on camera rays, 12% lower on
-    /// incoherent ones).
+    /// triangle, 60 MB for the Stanford dragon) outweighs a few percent of ray speed.
+    /// Measured with the four traversals interleaved (`cargo xtask bench-meshes`) on
+    /// the dragon at 11k, 47k and 202k triangles, compact rays ran at 0.91-1.03 of the
+    /// fast layout's speed on camera rays and 0.94-1.10 on incoherent ones, while the
+    /// import's peak memory fell from 128-167 to 55-93 bytes per triangle. Below
+    /// that size the memory is small whichever the layout, and the fast one is kept.
     pub fn compact(self) -> Self {
         self.with_compact(true)
     }
