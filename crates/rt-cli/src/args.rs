@@ -70,6 +70,9 @@ pub struct RenderArgs {
     /// Exposure in stops for `srgb` tone mapping (default: the scene's).
     #[arg(long, allow_negative_numbers = true, value_parser = parse_exposure)]
     pub exposure: Option<f64>,
+    /// How hard to compress PNG output; the pixels are the same.
+    #[arg(long, value_enum, default_value_t)]
+    pub png_compression: crate::PngCompression,
     /// Render a range of frames of an animated scene: `A-B` or `A-B:STEP` (inclusive),
     /// or one frame `N`. The output name must then hold a run of `#` where the
     /// zero-padded frame number goes, e.g. `-o out/frame####.png`.

@@ -12,7 +12,7 @@ mod parallel;
 mod stats;
 
 pub use args::{Cli, Command, FrameRange, RenderArgs, ToneMapArg};
-pub use output::{OutputFormat, write_image};
+pub use output::{OutputFormat, PngCompression, write_image};
 pub use parallel::{RenderError, render_parallel};
 
 use miette::Report;
@@ -117,7 +117,7 @@ fn render_frame(
         ExitCode::from(EXIT_IO)
     })?;
     let elapsed = start.elapsed();
-    write_image(&film, &tonemap, format, path).map_err(|err| {
+    write_image(&film, &tonemap, format, args.png_compression, path).map_err(|err| {
         eprintln!("error: {err}");
         ExitCode::from(EXIT_IO)
     })?;

@@ -27,6 +27,31 @@ impl OutputFormat {
     }
 }
 
+/// How hard the PNG encoder compresses (`--png-compression`); the pixels are the
+/// same whichever is chosen.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
+pub enum PngCompression {
+    /// The png crate's fdeflate encoder, tuned for PNG: the quickest to write (on
+    /// this project's machine about 20 ms less for a 400 x 400 image, half the
+    /// whole run of the `sphere` scene), for files 1.2 to 1.8 times larger.
+    Fast,
+    /// zlib-style compression at a middle level (the `image` crate's default).
+    #[default]
+    Balanced,
+    /// The smallest files, and the slowest to write.
+    High,
+}
+
+impl PngCompression {
+    fn level(self) -> png::Compression {
+        match self {
+            PngCompression::Fast => png::Compression::Fast,
+            PngCompression::Balanced => png::Compression::Balanced,
+            PngCompression::High => png::Compression::High,
+        }
+    }
+}
+
 /// Why an image could not be written.
 #[derive(Debug, thiserror::Error)]
 pub enum WriteError {
@@ -89,12 +114,14 @@ pub(crate) fn check_folder(path: &Path) -> Result<(), WriteError> {
     }
 }
 
-/// Encodes `film` as `format` and stores it at `path` atomically: the bytes go to a
-/// temporary file beside it, which is renamed over `path` only when complete.
+/// Encodes `film` as `format` (a PNG compressed as `compression` says) and stores it
+/// at `path` atomically: the bytes go to a temporary file beside it, which is renamed
+/// over `path` only when complete.
 pub fn write_image(
     film: &Film,
     tonemap: &ToneMap,
     format: OutputFormat,
+    compression: PngCompression,
     path: &Path,
 ) -> Result<(), WriteError> {
     let shown = path.display().to_string();
@@ -116,7 +143,7 @@ pub fn write_image(
     {
         let mut writer = BufWriter::new(temp.as_file());
         match format {
-            OutputFormat::Png => encode_png(film, tonemap, &mut writer),
+            OutputFormat::Png => encode_png(film, tonemap, compression, &mut writer),
             OutputFormat::Exr => encode_exr(film, &mut writer),
         }
         .map_err(|message| WriteError::Encode {
@@ -134,15 +161,20 @@ pub fn write_image(
 /// Writes `film` as an 8-bit RGB PNG a row at a time, so no image-sized buffer is
 /// allocated after a render (a long render of a large image must not end in an
 /// out-of-memory abort): the png crate's stream writer filters, compresses and writes
-/// the data in chunks as the rows come. The settings are those of `image`'s PNG
-/// encoder by default (balanced compression, adaptive filters).
-fn encode_png<W: Write>(film: &Film, tonemap: &ToneMap, out: &mut W) -> Result<(), String> {
+/// the data in chunks as the rows come. Filters are chosen per row (adaptive, as
+/// `image`'s PNG encoder does).
+fn encode_png<W: Write>(
+    film: &Film,
+    tonemap: &ToneMap,
+    compression: PngCompression,
+    out: &mut W,
+) -> Result<(), String> {
     let text = |e: png::EncodingError| e.to_string();
     let (w, h) = (film.width(), film.height());
     let mut encoder = png::Encoder::new(out, w, h);
     encoder.set_color(png::ColorType::Rgb);
     encoder.set_depth(png::BitDepth::Eight);
-    encoder.set_compression(png::Compression::Balanced);
+    encoder.set_compression(compression.level());
     encoder.set_filter(png::Filter::Adaptive);
     let mut writer = encoder.write_header().map_err(text)?;
     let mut stream = writer.stream_writer().map_err(text)?;

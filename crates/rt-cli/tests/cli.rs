@@ -325,3 +325,38 @@ fn adaptive_supersampling_from_the_command_line() {
         stderr(&bad)
     );
 }
+
+/// Every PNG compression level stores the same pixels; `high` writes the smallest
+/// file and `fast` the largest of the three, and an unknown level is a usage error.
+#[test]
+fn png_compression_levels_keep_the_pixels() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut sizes = Vec::new();
+    let mut images = Vec::new();
+    for level in ["fast", "balanced", "high"] {
+        let png = dir.path().join(format!("{level}.png"));
+        let out = render(
+            "scenes/saturn.toml",
+            &png,
+            &[
+                "--width",
+                "160",
+                "--height",
+                "80",
+                "--png-compression",
+                level,
+            ],
+        );
+        assert!(out.status.success(), "{}", stderr(&out));
+        sizes.push(std::fs::metadata(&png).unwrap().len());
+        images.push(image::open(&png).unwrap().to_rgb8());
+    }
+    assert!(images.iter().all(|img| img == &images[0]));
+    assert!(sizes[0] > sizes[1] && sizes[1] >= sizes[2], "{sizes:?}");
+    let out = render(
+        "scenes/saturn.toml",
+        &dir.path().join("x.png"),
+        &["--png-compression", "best"],
+    );
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+}
