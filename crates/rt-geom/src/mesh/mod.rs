@@ -38,6 +38,7 @@ use crate::bvh::Bvh;
 use crate::hit::{for_each_of_pair, nearest_of_pair};
 use crate::{Aabb, Hit, SurfaceTag};
 use convex::ConvexPlanes;
+use rayon::prelude::*;
 use rt_math::{DVec2, DVec3, Ray};
 use std::fmt;
 use triangle::{WatertightRay, closest_point, triangle_normal};
@@ -728,9 +729,11 @@ fn is_closed(triangles: &[[u32; 3]]) -> bool {
         .iter()
         .flat_map(|t| (0..3).map(move |k| u64::from(t[k]) << 32 | u64::from(t[(k + 1) % 3])))
         .collect();
-    edges.sort_unstable();
+    // On the builder's thread pool, like the BVH build (the answer does not depend on
+    // the number of threads).
+    edges.par_sort_unstable();
     edges.windows(2).all(|w| w[0] != w[1])
         && edges
-            .iter()
+            .par_iter()
             .all(|&e| edges.binary_search(&e.rotate_left(32)).is_ok())
 }
