@@ -293,21 +293,26 @@ fn gzip_unnamed(name: &str) -> SceneError {
     )
 }
 
+/// What to reserve for the decompressed bytes of a gzip file of `compressed` bytes
+/// whose last four bytes are `trailer`: the last member's size modulo 2^32 (RFC 1952,
+/// ISIZE), for the usual one-member file the exact output size. The claim is only a
+/// hint, and is capped at 64 times the compressed size, so a false one reserves
+/// little (and untouched reserved memory is not resident anyway); 0 without a trailer.
+fn gzip_size_hint(trailer: Option<[u8; 4]>, compressed: usize) -> usize {
+    trailer
+        .map_or(0, |b| u32::from_le_bytes(b) as usize)
+        .min(compressed.saturating_mul(64))
+}
+
 /// The decompressed bytes of gzip `data` (all its members), or the error for a
 /// stream that is not gzip, or is truncated or corrupt.
 fn gunzip(data: &[u8], name: &str) -> Result<Vec<u8>, SceneError> {
     if !data.starts_with(&GZIP_MAGIC) {
         return Err(not_gzip(name));
     }
-    // The last member's trailer gives its size modulo 2^32 (RFC 1952, ISIZE): for
-    // the usual one-member file, the exact output size. Reserving it saves the
-    // doubling growth of the output (which at its worst holds three times the text).
-    // The claim is only a hint, and is capped at 64 times the compressed size, so a
-    // false one reserves little; untouched reserved memory is not resident anyway.
-    let claimed = data
-        .last_chunk::<4>()
-        .map_or(0, |b| u32::from_le_bytes(*b) as usize);
-    let mut out = Vec::with_capacity(claimed.min(data.len().saturating_mul(64)));
+    // Reserving the size the trailer claims saves the doubling growth of the output
+    // (which at its worst holds three times the text).
+    let mut out = Vec::with_capacity(gzip_size_hint(data.last_chunk::<4>().copied(), data.len()));
     // All members, as `gzip -d` does; the output grows with the data actually
     // decompressed beyond the hint.
     flate2::read::MultiGzDecoder::new(data)

@@ -10,7 +10,7 @@
 //! first unpacked and checked the whole file would: a gzip stream that is truncated or
 //! corrupt, then a byte that is not UTF-8, before any problem found in the text.
 
-use super::{GZIP_MAGIC, Problem, gunzip, into_text};
+use super::{GZIP_MAGIC, Problem, gunzip, gzip_size_hint, into_text};
 use crate::SceneError;
 use std::fs::File;
 use std::io::{BufRead, BufReader, Read, Seek, SeekFrom};
@@ -53,9 +53,8 @@ impl<'a> Input<'a> {
                 let mut file = File::open(path).map_err(io_error)?;
                 let size = file.metadata().map_or(0, |m| m.len());
                 let size = usize::try_from(size).unwrap_or(usize::MAX);
-                let claim = if gzip { gzip_claim(&mut file, size) } else { 0 };
                 let size = if gzip {
-                    claim.min(size.saturating_mul(64))
+                    gzip_size_hint(gzip_trailer(&mut file, size), size)
                 } else {
                     size
                 };
@@ -63,10 +62,7 @@ impl<'a> Input<'a> {
             }
             Origin::Memory(data) => {
                 let size = if gzip {
-                    let claim = data
-                        .last_chunk::<4>()
-                        .map_or(0, |b| u32::from_le_bytes(*b) as usize);
-                    claim.min(data.len().saturating_mul(64))
+                    gzip_size_hint(data.last_chunk::<4>().copied(), data.len())
                 } else {
                     data.len()
                 };
@@ -152,14 +148,11 @@ impl<'a> Input<'a> {
             Ok(data) => data,
             Err(err) => return err,
         };
-        let text = match into_text(data, self.name, help) {
-            Ok(text) => text,
-            Err(err) => return err,
-        };
-        match problem {
-            // The first read failed where the second did not: report the first.
-            Problem::Read(e) => SceneError::file_io("mesh file", self.name, &e),
-            problem => problem.into_error(self.name, text),
+        match into_text(data, self.name, help) {
+            // A `Problem::Read` (the first read failed where the second did not) is
+            // reported as it is.
+            Ok(text) => problem.into_error(self.name, text),
+            Err(err) => err,
         }
     }
 
@@ -175,26 +168,18 @@ impl<'a> Input<'a> {
                 return err;
             }
         }
-        match problem {
-            Problem::Read(e) => SceneError::file_io("mesh file", self.name, &e),
-            problem => problem.into_error(self.name, text),
-        }
+        problem.into_error(self.name, text)
     }
 }
 
-/// The size a gzip file's trailer claims for its (last member's) decompressed data
-/// (RFC 1952, ISIZE, the size modulo 2^32), read from the end of `file` of `size`
-/// bytes, which is left at its start; 0 if it cannot be read.
-fn gzip_claim(file: &mut File, size: usize) -> usize {
-    let mut claim = [0u8; 4];
+/// The last four bytes of `file` of `size` bytes (a gzip file's trailer size, see
+/// [`gzip_size_hint`]), leaving the file at its start; `None` if they cannot be read.
+fn gzip_trailer(file: &mut File, size: usize) -> Option<[u8; 4]> {
+    let mut trailer = [0u8; 4];
     let read =
-        size >= 4 && file.seek(SeekFrom::End(-4)).is_ok() && file.read_exact(&mut claim).is_ok();
+        size >= 4 && file.seek(SeekFrom::End(-4)).is_ok() && file.read_exact(&mut trailer).is_ok();
     let rewound = file.seek(SeekFrom::Start(0)).is_ok();
-    if read && rewound {
-        u32::from_le_bytes(claim) as usize
-    } else {
-        0
-    }
+    (read && rewound).then_some(trailer)
 }
 
 /// Text read line by line from a stream, each line's bytes checked to be UTF-8.
