@@ -31,6 +31,7 @@ use obvhs::triangle::Triangle;
 use rayon::prelude::*;
 use rt_geom::Mesh;
 use rt_geom::mesh::BvhKind;
+use rt_geom::mesh::triangle::WatertightRay;
 use rt_math::{DVec3, Ray};
 use rt_scene::{ImportOptions, load_mesh};
 use std::path::Path;
@@ -348,6 +349,39 @@ fn main() {
                 ours / theirs,
                 small / theirs,
                 on_ploc / theirs
+            );
+        }
+        // Where ours and bare obvhs disagree on hit or miss (its f32 test is not
+        // watertight, ours is in f64), the brute-force f64 test over every triangle
+        // says who is right.
+        let disagree: Vec<&Ray> = rays
+            .iter()
+            .filter(|r| {
+                let o = r.origin.as_vec3();
+                let d = r.dir.as_vec3();
+                let mut hit = RayHit::none();
+                let theirs =
+                    bare.ray_traverse(Ray32::new_inf(o.into(), d.into()), &mut hit, |r, i| {
+                        tris[i].intersect(r)
+                    });
+                theirs != mesh.closest_hit(r, 0.0, f64::INFINITY).is_some()
+            })
+            .collect();
+        if !disagree.is_empty() {
+            let brute_agrees = disagree
+                .iter()
+                .filter(|r| {
+                    let w = WatertightRay::new(r);
+                    let brute = (0..n).any(|i| {
+                        let [a, b, c] = mesh.triangle(i).map(|v| mesh.points()[v]);
+                        w.intersect(a, b, c, 0.0, f64::INFINITY).is_some()
+                    });
+                    brute == mesh.closest_hit(r, 0.0, f64::INFINITY).is_some()
+                })
+                .count();
+            println!(
+                "  {name}: {} ray(s) hit in one of ours and bare obvhs only; the f64 brute-force test agrees with ours on {brute_agrees}",
+                disagree.len()
             );
         }
     }
