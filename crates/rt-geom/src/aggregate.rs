@@ -316,7 +316,17 @@ impl Aggregate {
             Route::All => usize::MAX,
             Route::Skip(i) => i,
             Route::Only(i) => {
-                let mut hit = self.solid(i).closest_hit(ray, t_min, t_max, scratch)?;
+                let solid = self.solid(i);
+                let found = match solid {
+                    // A ray inside a glass ball (the commonest case): the sphere's own
+                    // test, a call level less.
+                    Solid::Leaf {
+                        shape: Shape::Sphere(ball),
+                        tag,
+                    } => ball.closest_hit(ray, t_min, t_max, *tag),
+                    _ => solid.closest_hit(ray, t_min, t_max, scratch),
+                };
+                let mut hit = found?;
                 hit.solid = i as u32;
                 return Some(hit);
             }

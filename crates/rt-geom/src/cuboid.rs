@@ -19,11 +19,12 @@ pub struct Cuboid {
     pub max: DVec3,
 }
 
-/// Where a ray crosses a face plane: its parameter, and the outward normal of the face.
+/// Where a ray crosses a face plane: its parameter, and the axis of the face (its
+/// normal is built only for the crossing a query keeps, see [`face_normal`]).
 #[derive(Clone, Copy, Debug)]
 struct Crossing {
     t: f64,
-    normal: DVec3,
+    axis: usize,
 }
 
 impl Cuboid {
@@ -74,30 +75,23 @@ impl Cuboid {
         }
         // The lowest axis whose slab gives the entry (or exit) names the face: the
         // tie rule above. Comparing with the maximum found is exact.
-        let face = |times: [f64; 3], t: f64, outward: f64| {
-            let axis = if times[0] == t {
+        let axis = |times: [f64; 3], t: f64| {
+            if times[0] == t {
                 0
             } else if times[1] == t {
                 1
             } else {
                 2
-            };
-            let mut normal = DVec3::ZERO;
-            normal[axis] = if ray.dir[axis] > 0.0 {
-                outward
-            } else {
-                -outward
-            };
-            normal
+            }
         };
         Some((
             Crossing {
                 t: enter,
-                normal: face(near, enter, -1.0),
+                axis: axis(near, enter),
             },
             Crossing {
                 t: leave,
-                normal: face(far, leave, 1.0),
+                axis: axis(far, leave),
             },
         ))
     }
@@ -184,32 +178,52 @@ impl Cuboid {
     }
 }
 
-/// The largest of three parameters, ignoring NaN (none arises: see `slab_times`).
+/// The largest of three parameters. No NaN arises (see `slab_times`), so a plain
+/// comparison serves, without `f64::max`'s NaN rule (a few instructions more).
 #[inline]
 fn max3(t: [f64; 3]) -> f64 {
-    t[0].max(t[1]).max(t[2])
+    let m = if t[1] > t[0] { t[1] } else { t[0] };
+    if t[2] > m { t[2] } else { m }
 }
 
-/// The smallest of three parameters.
+/// The smallest of three parameters (see [`max3`]).
 #[inline]
 fn min3(t: [f64; 3]) -> f64 {
-    t[0].min(t[1]).min(t[2])
+    let m = if t[1] < t[0] { t[1] } else { t[0] };
+    if t[2] < m { t[2] } else { m }
+}
+
+/// The outward normal of the face on `axis` that the ray crosses, entering or
+/// leaving: against the direction's component on that axis when entering, along it
+/// when leaving.
+#[inline]
+fn face_normal(ray: &Ray, axis: usize, entering: bool) -> DVec3 {
+    let outward = if entering { -1.0 } else { 1.0 };
+    let sign = if ray.dir[axis] > 0.0 {
+        outward
+    } else {
+        -outward
+    };
+    let mut normal = DVec3::ZERO;
+    normal[axis] = sign;
+    normal
 }
 
 #[inline]
 fn hit(ray: &Ray, c: Crossing, entering: bool, tag: SurfaceTag) -> Hit {
     let point = ray.at(c.t);
+    let normal = face_normal(ray, c.axis, entering);
     Hit {
         t: c.t,
         point,
-        normal: c.normal,
+        normal,
         entering,
         tag,
         solid: crate::hit::NO_SOLID,
         prim: crate::hit::NO_PRIM,
         mesh: 0,
         local: point,
-        local_normal: c.normal,
+        local_normal: normal,
     }
 }
 

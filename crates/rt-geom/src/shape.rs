@@ -38,6 +38,7 @@ impl Shape {
             Shape::Cuboid(s) => s.any_hit(ray, t_min, t_max),
             Shape::Cylinder(s) => s.any_hit(ray, t_min, t_max),
             Shape::Cone(s) => s.any_hit(ray, t_min, t_max),
+            Shape::Torus(s) => s.any_hit(ray, t_min, t_max),
             _ => self.closest_hit(ray, t_min, t_max, 0).is_some(),
         }
     }

@@ -170,7 +170,12 @@ impl Solid {
             Solid::Transformed(boxed) => {
                 let (transform, inner) = &**boxed;
                 let local = transform.ray_to_object(ray);
-                let hit = inner.closest_hit(&local, t_min, t_max, scratch)?;
+                // A transformed leaf (the commonest placed solid) asks its shape
+                // directly, a call level less than the recursion.
+                let hit = match inner {
+                    Solid::Leaf { shape, tag } => shape.closest_hit(&local, t_min, t_max, *tag),
+                    _ => inner.closest_hit(&local, t_min, t_max, scratch),
+                }?;
                 // Only the world-space record moves; `local` and `local_normal` stay
                 // in the leaf's own space.
                 Some(Hit {
@@ -209,7 +214,11 @@ impl Solid {
             Solid::Mesh(mesh) => mesh.any_hit(ray, t_min, t_max),
             Solid::Transformed(boxed) => {
                 let (transform, inner) = &**boxed;
-                inner.any_hit(&transform.ray_to_object(ray), t_min, t_max, scratch)
+                let local = transform.ray_to_object(ray);
+                match inner {
+                    Solid::Leaf { shape, .. } => shape.any_hit(&local, t_min, t_max),
+                    _ => inner.any_hit(&local, t_min, t_max, scratch),
+                }
             }
             Solid::Group(group) => group
                 .members

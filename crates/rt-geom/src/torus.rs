@@ -275,6 +275,19 @@ impl Torus {
         (c.t < t_max).then(|| hit(ray, c, tag))
     }
 
+    /// True if the surface crosses the ray with `t_min < t < t_max` (shadow rays): the
+    /// crossings alone, no hit record.
+    #[inline]
+    pub fn any_hit(&self, ray: &Ray, t_min: f64, t_max: f64) -> bool {
+        // Ascending: the first beyond `t_min` is the one [`Torus::closest_hit`] takes.
+        let crossings = self.crossings(ray, t_min, t_max);
+        crossings
+            .as_slice()
+            .iter()
+            .find(|c| c.t > t_min)
+            .is_some_and(|c| c.t < t_max)
+    }
+
     /// Appends every crossing with `t_min < t < t_max`, nearest first.
     pub fn append_hits(
         &self,

@@ -124,6 +124,20 @@ pub fn check_solid(
         }
         (a, b) => prop_assert!(false, "all-hits {a:?} vs closest {b:?}"),
     }
+    // A shadow ray's query agrees with the closest hit over the whole line and over
+    // ranges that end before, at and after the first crossing.
+    let mut ends = vec![f64::INFINITY];
+    if let Some(first) = closest {
+        ends.extend([0.5 * first.t, first.t, first.t * (1.0 + 1e-9) + 1e-12]);
+    }
+    for t_max in ends {
+        prop_assert_eq!(
+            world.any_hit(&ray, 0.0, t_max, &mut scratch),
+            world.closest_hit(&ray, 0.0, t_max, &mut scratch).is_some(),
+            "any hit before {} disagrees with the closest hit",
+            t_max
+        );
+    }
     check_local_record(spec, local, closest, &mut scratch)?;
     if !spec.thin {
         check_inside_outside(&world, &ray, &hits, world_size)?;
