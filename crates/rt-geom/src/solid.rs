@@ -170,12 +170,7 @@ impl Solid {
             Solid::Transformed(boxed) => {
                 let (transform, inner) = &**boxed;
                 let local = transform.ray_to_object(ray);
-                // A transformed leaf (the commonest placed solid) asks its shape
-                // directly, a call level less than the recursion.
-                let hit = match inner {
-                    Solid::Leaf { shape, tag } => shape.closest_hit(&local, t_min, t_max, *tag),
-                    _ => inner.closest_hit(&local, t_min, t_max, scratch),
-                }?;
+                let hit = inner.closest_hit_inline(&local, t_min, t_max, scratch)?;
                 // Only the world-space record moves; `local` and `local_normal` stay
                 // in the leaf's own space.
                 Some(Hit {
@@ -193,7 +188,7 @@ impl Solid {
                 let mut best = None;
                 let mut t_far = t_max;
                 for (member, &first_mesh) in group.members.iter().zip(&group.first_mesh) {
-                    if let Some(mut hit) = member.closest_hit(ray, t_min, t_far, scratch) {
+                    if let Some(mut hit) = member.closest_hit_inline(ray, t_min, t_far, scratch) {
                         t_far = hit.t;
                         if hit.prim != crate::NO_PRIM {
                             hit.mesh += first_mesh;
@@ -214,19 +209,42 @@ impl Solid {
             Solid::Mesh(mesh) => mesh.any_hit(ray, t_min, t_max),
             Solid::Transformed(boxed) => {
                 let (transform, inner) = &**boxed;
-                let local = transform.ray_to_object(ray);
-                match inner {
-                    Solid::Leaf { shape, .. } => shape.any_hit(&local, t_min, t_max),
-                    _ => inner.any_hit(&local, t_min, t_max, scratch),
-                }
+                inner.any_hit_inline(&transform.ray_to_object(ray), t_min, t_max, scratch)
             }
             Solid::Group(group) => group
                 .members
                 .iter()
-                .any(|m| m.any_hit(ray, t_min, t_max, scratch)),
+                .any(|m| m.any_hit_inline(ray, t_min, t_max, scratch)),
             Solid::Complement(inner) => inner.any_hit(ray, t_min, t_max, scratch),
             Solid::Leaf { shape, .. } => shape.any_hit(ray, t_min, t_max),
             _ => self.closest_hit(ray, t_min, t_max, scratch).is_some(),
+        }
+    }
+
+    /// [`Solid::closest_hit`] of a part (a placed solid, a member of a group) as its
+    /// parent asks it: a leaf, the commonest part, asks its shape in place, a call
+    /// level less than the recursion (on the gallery's placed and grouped shapes,
+    /// 3 to 10% of the instructions).
+    #[inline(always)]
+    fn closest_hit_inline(
+        &self,
+        ray: &Ray,
+        t_min: f64,
+        t_max: f64,
+        scratch: &mut Vec<Hit>,
+    ) -> Option<Hit> {
+        match self {
+            Solid::Leaf { shape, tag } => shape.closest_hit(ray, t_min, t_max, *tag),
+            _ => self.closest_hit(ray, t_min, t_max, scratch),
+        }
+    }
+
+    /// [`Solid::any_hit`] of a part, as [`Solid::closest_hit_inline`].
+    #[inline(always)]
+    fn any_hit_inline(&self, ray: &Ray, t_min: f64, t_max: f64, scratch: &mut Vec<Hit>) -> bool {
+        match self {
+            Solid::Leaf { shape, .. } => shape.any_hit(ray, t_min, t_max),
+            _ => self.any_hit(ray, t_min, t_max, scratch),
         }
     }
 
