@@ -316,17 +316,9 @@ impl Aggregate {
             Route::All => usize::MAX,
             Route::Skip(i) => i,
             Route::Only(i) => {
+                // Commonly a ray inside a glass ball: a leaf, asked in place.
                 let solid = self.solid(i);
-                let found = match solid {
-                    // A ray inside a glass ball (the commonest case): the sphere's own
-                    // test, a call level less.
-                    Solid::Leaf {
-                        shape: Shape::Sphere(ball),
-                        tag,
-                    } => ball.closest_hit(ray, t_min, t_max, *tag),
-                    _ => solid.closest_hit(ray, t_min, t_max, scratch),
-                };
-                let mut hit = found?;
+                let mut hit = solid.closest_hit_inline(ray, t_min, t_max, scratch)?;
                 hit.solid = i as u32;
                 return Some(hit);
             }

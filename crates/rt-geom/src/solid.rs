@@ -221,12 +221,12 @@ impl Solid {
         }
     }
 
-    /// [`Solid::closest_hit`] of a part (a placed solid, a member of a group) as its
-    /// parent asks it: a leaf, the commonest part, asks its shape in place, a call
-    /// level less than the recursion (on the gallery's placed and grouped shapes,
-    /// 3 to 10% of the instructions).
+    /// [`Solid::closest_hit`] of a part (a placed solid, a member of a group, a solid
+    /// of an aggregate) as its parent asks it: a leaf, the commonest part, asks its
+    /// shape in place, a call level less than the recursion (on the gallery's placed
+    /// and grouped shapes, 3 to 12% of the instructions).
     #[inline(always)]
-    fn closest_hit_inline(
+    pub(crate) fn closest_hit_inline(
         &self,
         ray: &Ray,
         t_min: f64,

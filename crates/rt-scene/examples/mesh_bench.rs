@@ -355,7 +355,7 @@ fn main() {
         // watertight, ours is in f64), the brute-force f64 test over every triangle
         // says who is right.
         let disagree: Vec<&Ray> = rays
-            .iter()
+            .par_iter()
             .filter(|r| {
                 let o = r.origin.as_vec3();
                 let d = r.dir.as_vec3();
