@@ -31,9 +31,9 @@ impl OutputFormat {
 /// same whichever is chosen.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
 pub enum PngCompression {
-    /// The png crate's fdeflate encoder, tuned for PNG: the quickest to write (on
-    /// this project's machine about 20 ms less for a 400 x 400 image, half the
-    /// whole run of the `sphere` scene), for files 1.2 to 1.8 times larger.
+    /// The png crate's fdeflate encoder, tuned for PNG: the quickest to write (the
+    /// `sphere` scene's whole run, a 400 x 400 image, takes 137 million instructions
+    /// instead of 225 million), for files 1.2 to 1.8 times larger.
     Fast,
     /// zlib-style compression at a middle level (the `image` crate's default).
     #[default]
