@@ -20,9 +20,10 @@ pub fn load_scene(name: &str) -> LoadedScene {
 }
 
 /// Renders a loaded scene at `width` x `height` with `aa` x `aa` samples a pixel,
-/// on the calling thread.
+/// by the scene's image formation rules (`[image] compat`), on the calling thread.
 pub fn render(loaded: &LoadedScene, width: u32, height: u32, aa: u32) -> Film {
-    Renderer::new(&loaded.scene, ImageSettings::new(width, height, aa)).render()
+    let image = ImageSettings::new(width, height, aa).with_compat(loaded.image.compat);
+    Renderer::new(&loaded.scene, image).render()
 }
 
 /// The 64-bit FNV-1a hash of some bytes: a stable fingerprint for snapshots.

@@ -254,6 +254,32 @@ fn kaleidoscope_has_no_speckles() {
     assert_eq!(speckles, [], "isolated outliers");
 }
 
+/// The kaleidoscope's ambiguous samples, by the original's rules: where two mirrors
+/// meet, in the column `x = 0` of its 600 x 600 samples, rays hit both mirrors at the
+/// same distance. The original repaired 97 such samples (the inventory's count);
+/// every one found here lies in that column, and the column holds them all.
+#[test]
+fn kaleidoscope_ties_lie_in_the_middle_column() {
+    let loaded = load_scene("kaleid");
+    let (w, h) = (loaded.image.width, loaded.image.height);
+    assert_eq!((w, h, loaded.image.aa), (600, 600, 1));
+    let camera = loaded.scene.camera;
+    let mut scratch = Vec::new();
+    let mut ambiguous = Vec::new();
+    for sj in 0..u64::from(h) {
+        for si in 0..u64::from(w) {
+            let ray = camera.corner_ray(si, sj, w, h, 1);
+            if loaded.scene.trace_original(&ray, &mut scratch).is_none() {
+                ambiguous.push((si, sj));
+            }
+        }
+    }
+    let off_column: Vec<_> = ambiguous.iter().filter(|&&(si, _)| si != 300).collect();
+    assert_eq!(off_column, Vec::<&(u64, u64)>::new(), "ties off the column x = 0");
+    eprintln!("{} ambiguous samples: {:?}", ambiguous.len(), ambiguous);
+    assert_eq!(ambiguous.len(), 97);
+}
+
 /// A compact mesh (`compact = true`) renders the same image as the default layout
 /// (the bunny is shaded smoothly, with normals averaged from its faces, in both);
 /// without `smooth = true` the image differs.

@@ -70,6 +70,11 @@ pub struct RenderArgs {
     /// Exposure in stops for `srgb` tone mapping (default: the scene's).
     #[arg(long, allow_negative_numbers = true, value_parser = parse_exposure)]
     pub exposure: Option<f64>,
+    /// Whose rules form the image (default: the scene's `[image] compat`): `rt`, or
+    /// `original` for the original program's sample positions, recursion, repair of
+    /// ambiguous samples and `normalize`.
+    #[arg(long, value_enum)]
+    pub compat: Option<CompatArg>,
     /// How hard to compress PNG output; the pixels are the same.
     #[arg(long, value_enum, default_value_t)]
     pub png_compression: crate::PngCompression,
@@ -204,6 +209,16 @@ pub enum ToneMapArg {
     Normalize,
     /// Exposure, then the sRGB transfer curve.
     Srgb,
+}
+
+/// Image formation rules selectable on the command line (see `rt_optics::Compat`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum CompatArg {
+    /// rt's own: pixel-centred samples, tone maps that round.
+    Rt,
+    /// The original program's: corner samples, its recursion, ties repaired, its
+    /// `normalize` by the largest sample, truncated.
+    Original,
 }
 
 /// The most worker threads accepted: more than the machines this runs on have cores,

@@ -11,12 +11,12 @@ mod output;
 mod parallel;
 mod stats;
 
-pub use args::{Cli, Command, FrameRange, RenderArgs, ToneMapArg};
+pub use args::{Cli, Command, CompatArg, FrameRange, RenderArgs, ToneMapArg};
 pub use output::{OutputFormat, PngCompression, write_image};
 pub use parallel::{RenderError, render_parallel};
 
 use miette::Report;
-use rt_optics::{ImageSettings, Renderer, ToneMap};
+use rt_optics::{Compat, ImageSettings, Renderer, ToneMap};
 use rt_scene::{ErrorKind, LoadedScene};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -167,22 +167,33 @@ fn settings(loaded: &LoadedScene, args: &RenderArgs) -> (ImageSettings, ToneMap)
     } else {
         args.adaptive.or(loaded.image.adaptive)
     };
+    let compat = match args.compat {
+        Some(CompatArg::Rt) => Compat::Rt,
+        Some(CompatArg::Original) => Compat::Original,
+        None => loaded.image.compat,
+    };
     let image = ImageSettings {
         width: args.width.unwrap_or(loaded.image.width),
         height: args.height.unwrap_or(loaded.image.height),
         aa: args.aa.unwrap_or(loaded.image.aa),
         adaptive,
+        compat,
     };
     let exposure = args.exposure.unwrap_or(match loaded.tonemap {
         ToneMap::Srgb { exposure } => exposure,
-        ToneMap::Normalize => 0.0,
+        ToneMap::Normalize | ToneMap::OriginalNormalize => 0.0,
     });
+    // `normalize` is the original's own under its image formation, rt's otherwise.
+    let normalize = match compat {
+        Compat::Original => ToneMap::OriginalNormalize,
+        Compat::Rt => ToneMap::Normalize,
+    };
     let tonemap = match args.tonemap {
-        Some(ToneMapArg::Normalize) => ToneMap::Normalize,
+        Some(ToneMapArg::Normalize) => normalize,
         Some(ToneMapArg::Srgb) => ToneMap::Srgb { exposure },
         None => match loaded.tonemap {
             ToneMap::Srgb { .. } => ToneMap::Srgb { exposure },
-            other => other,
+            ToneMap::Normalize | ToneMap::OriginalNormalize => normalize,
         },
     };
     (image, tonemap)

@@ -3,7 +3,7 @@
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
-use rt_optics::{Film, Renderer};
+use rt_optics::{Film, Renderer, TileReport};
 
 /// Why a render could not run.
 #[derive(Debug, thiserror::Error)]
@@ -57,18 +57,19 @@ pub fn render_parallel(
         BAND_ROWS
     };
     let bands: Vec<_> = film.bands_mut(rows).collect();
-    let samples = pool.install(|| {
+    let report = pool.install(|| {
         bands
             .into_par_iter()
             .map(|(tile, pixels)| {
-                let traced = renderer.render_tile(tile, pixels);
+                let report = renderer.render_tile(tile, pixels);
                 bar.inc(u64::from(tile.height));
-                traced
+                report
             })
-            .sum()
+            .reduce(TileReport::default, TileReport::merge)
     });
     bar.finish_and_clear();
-    Ok((film, samples))
+    film.set_sample_peak(report.sample_peak);
+    Ok((film, report.samples))
 }
 
 fn progress_bar(rows: u64, visible: bool) -> ProgressBar {

@@ -444,6 +444,73 @@ impl Aggregate {
                 .any(|(i, s)| crosses(offset + i, s))
     }
 
+    /// True if `hit`, the closest hit of `ray` (from `from`, as
+    /// [`Aggregate::closest_hit_from`] found it), is a *tie*: the ray crosses another
+    /// surface whose squared distance from the ray's origin is within `tolerance` of
+    /// the hit's. The original program calls such a closest hit ambiguous (its
+    /// `PickClosestIntersection` counts the crossings within `EPSILON = 1e-6` in
+    /// squared distance of the closest) and repairs the sample from its neighbours;
+    /// rt-optics asks this for every closest hit of a sample's recursion when a scene
+    /// wants the original's image formation (its `Compat::Original`).
+    ///
+    /// A ray meets the other surface at `t` with `|t² - hit.t²| |d|² < tolerance`
+    /// (the ray `o + t d`). Other solids are asked for any crossing in that window;
+    /// the hit's own solid for one past `hit.t` within it (a second crossing of the
+    /// same solid, such as the far side of a sphere the ray only grazes). A crossing
+    /// of the hit's own solid at exactly `hit.t` (two faces of one cuboid at its edge,
+    /// two triangles of one mesh at their shared edge) is the same crossing here,
+    /// where the original lists each face: such a tie is not seen. It takes a ray
+    /// through an edge exactly, which the original's demos meet only where two
+    /// *solids* meet (the kaleidoscope's mirrors at `x = 0`).
+    ///
+    /// Only scenes that ask for the original's image formation pay for this query:
+    /// the closest-hit query itself is unchanged.
+    pub fn is_tie(
+        &self,
+        ray: &Ray,
+        from: Departure,
+        hit: &Hit,
+        tolerance: f64,
+        scratch: &mut Vec<Hit>,
+    ) -> bool {
+        let d2 = ray.dir.length_squared();
+        let t2 = hit.t * hit.t;
+        let window = tolerance / d2;
+        let lo = (t2 - window).max(0.0).sqrt();
+        let hi = (t2 + window).sqrt();
+        if !(hi > hit.t) {
+            // A window below the resolution of `t`: no other parameter fits in it.
+            return false;
+        }
+        let own = hit.solid as usize;
+        let skip = match self.route(from) {
+            Route::All => usize::MAX,
+            Route::Skip(i) => i,
+            // Only this solid can be met before the ray leaves it.
+            Route::Only(i) => return i == own && self.solid(i).any_hit(ray, hit.t, hi, scratch),
+        };
+        let mut crosses = |i: usize, solid: &Solid| {
+            if i == skip {
+                false
+            } else if i == own {
+                solid.any_hit(ray, hit.t, hi, scratch)
+            } else {
+                solid.any_hit(ray, lo, hi, scratch)
+            }
+        };
+        let bounded = match &self.bvh {
+            Some(bvh) => bvh.any_hit(ray, lo, hi, |i| crosses(i, &self.bounded[i])),
+            None => self.bounded.iter().enumerate().any(|(i, s)| crosses(i, s)),
+        };
+        let offset = self.bounded.len();
+        bounded
+            || self
+                .unbounded
+                .iter()
+                .enumerate()
+                .any(|(i, s)| crosses(offset + i, s))
+    }
+
     /// The normal to shade `hit` with: the vertex normal interpolated at the hit
     /// ([`crate::Mesh::normal_at`] at [`Hit::local`]) where the hit is on a mesh with
     /// vertex normals, anywhere in a solid's tree (set operations, groups and

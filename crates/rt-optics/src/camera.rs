@@ -102,6 +102,38 @@ impl Camera {
         }
     }
 
+    /// The primary ray of sample `(si, sj)` of an image of `width` x `height` pixels
+    /// of `aa` x `aa` samples, counted in samples from the top-left, placed as the
+    /// original program places it ([`crate::Compat::Original`]): at the top-left corner
+    /// of its sub-pixel.
+    ///
+    /// For the zoom camera this is the original's own formula (its `SaveImage`):
+    /// direction `((si - W aa / 2) / Z, (H aa / 2 - sj) / Z, -1)` with
+    /// `Z = aa zoom min(W, H)`, from the origin; every term is exact up to the two
+    /// divisions, so the middle column (`si = W aa / 2`) has `x = 0` exactly. Other
+    /// cameras take the film position `(si / aa, sj / aa)` through [`Camera::ray`]
+    /// (the lens centre of a thin lens).
+    pub fn corner_ray(&self, si: u64, sj: u64, width: u32, height: u32, aa: u32) -> Ray {
+        let aa = aa.max(1);
+        match *self {
+            Camera::Zoom { zoom } => {
+                let (wide, high) = (
+                    f64::from(width) * f64::from(aa),
+                    f64::from(height) * f64::from(aa),
+                );
+                let large_zoom = f64::from(aa) * zoom * f64::from(width.min(height));
+                // Sample counts stay far below 2^53, where `as f64` is exact.
+                let x = (si as f64 - wide / 2.0) / large_zoom;
+                let y = (high / 2.0 - sj as f64) / large_zoom;
+                Ray::new(DVec3::ZERO, DVec3::new(x, y, -1.0))
+            }
+            _ => {
+                let step = f64::from(aa);
+                self.ray(si as f64 / step, sj as f64 / step, width, height)
+            }
+        }
+    }
+
     /// True if rays depend on the lens position (a thin lens with a non-zero
     /// aperture), so that the renderer must pair samples with lens positions.
     pub fn has_aperture(&self) -> bool {

@@ -31,6 +31,9 @@ pub struct Film {
     width: u32,
     height: u32,
     pixels: Vec<[f32; 3]>,
+    /// The largest component of any sample the pixels were averaged from, where the
+    /// renderer recorded it (see [`Film::sample_peak`]).
+    sample_peak: Option<f32>,
 }
 
 impl Film {
@@ -40,6 +43,7 @@ impl Film {
             width,
             height,
             pixels: vec![[0.0; 3]; width as usize * height as usize],
+            sample_peak: None,
         }
     }
 
@@ -55,6 +59,7 @@ impl Film {
             width,
             height,
             pixels,
+            sample_peak: None,
         })
     }
 
@@ -136,6 +141,21 @@ impl Film {
     /// The largest component of any pixel (0 for a black film).
     pub fn max_component(&self) -> f32 {
         self.pixels.iter().flatten().copied().fold(0.0, f32::max)
+    }
+
+    /// The largest R, G or B of any *sample* the pixels were averaged from, before
+    /// the average, if the renderer recorded it: it does under
+    /// [`crate::Compat::Original`], whose `normalize` divides by it
+    /// ([`crate::ToneMap::OriginalNormalize`]). Ambiguous samples (see there) do not
+    /// count; the repaired value that replaces one never exceeds it.
+    pub fn sample_peak(&self) -> Option<f32> {
+        self.sample_peak
+    }
+
+    /// Records [`Film::sample_peak`] (a front end that renders the film in tiles
+    /// sets the largest of the tiles' [`crate::render::TileReport::sample_peak`]).
+    pub fn set_sample_peak(&mut self, peak: Option<f32>) {
+        self.sample_peak = peak;
     }
 }
 

@@ -9,6 +9,7 @@
 #![forbid(unsafe_code)]
 
 pub mod camera;
+pub mod compat;
 pub mod film;
 pub mod light;
 pub mod material;
@@ -19,10 +20,11 @@ pub mod texture;
 pub mod tonemap;
 
 pub use camera::{Camera, LookAt, ThinLens};
+pub use compat::{Compat, TIE_TOLERANCE};
 pub use film::{Film, Tile};
 pub use light::Light;
 pub use material::{Material, named_ior};
-pub use render::{ImageSettings, Renderer};
+pub use render::{ImageSettings, Renderer, TileReport};
 pub use scene::{Bounce, Refraction, Scene, ShadowRule, TraceOptions, fresnel_reflectance};
 pub use texture::Texture;
 pub use tonemap::{Rgb8Mapping, ToneMap};

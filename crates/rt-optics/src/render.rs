@@ -17,7 +17,7 @@
 //! it: a tile traces the probes of the pixels around it too.
 
 use crate::sampling::lens_sample;
-use crate::{Film, Rgb, Scene, Tile};
+use crate::{Compat, Film, Rgb, Scene, Tile};
 use rt_geom::Hit;
 
 /// Image size and samples.
@@ -32,17 +32,27 @@ pub struct ImageSettings {
     /// `None`: every pixel gets `aa²` samples, as in the original program. `Some(c)`:
     /// adaptive supersampling at contrast `c` (see the module docs).
     pub adaptive: Option<f64>,
+    /// Whose rules form the image: rt's (the default) or the original program's
+    /// sample positions, recursion and tie repair ([`Compat::Original`]).
+    pub compat: Compat,
 }
 
 impl ImageSettings {
-    /// `width` x `height` pixels of `aa` x `aa` samples each, not adaptive.
+    /// `width` x `height` pixels of `aa` x `aa` samples each, not adaptive, by rt's
+    /// rules.
     pub fn new(width: u32, height: u32, aa: u32) -> Self {
         Self {
             width,
             height,
             aa,
             adaptive: None,
+            compat: Compat::Rt,
         }
+    }
+
+    /// The same settings with the image formed by `compat`'s rules.
+    pub fn with_compat(self, compat: Compat) -> Self {
+        Self { compat, ..self }
     }
 
     /// The contrast at which adaptive supersampling refines a pixel, if it is on and
@@ -81,8 +91,9 @@ impl<'a> Renderer<'a> {
     }
 
     /// The linear colour of pixel `(x, y)`: the box average of `aa` x `aa` samples at
-    /// the centres of an even grid of sub-pixels. Depends on nothing but the
-    /// coordinates, so tiles and threads cannot change it.
+    /// the centres of an even grid of sub-pixels (at their top-left corners under
+    /// [`Compat::Original`]). Depends on nothing but the coordinates, so tiles and
+    /// threads cannot change it.
     ///
     /// With a thin-lens camera, sub-pixel sample `k = j aa + i` goes through the lens
     /// position [`lens_sample`]`(x, y, k, aa)`: the `aa²` samples of a pixel cover the
@@ -97,19 +108,20 @@ impl<'a> Renderer<'a> {
     /// traces the probes of the pixel's neighbours too; [`Renderer::render_tile`]
     /// shares them between pixels.
     pub fn pixel_with(&self, x: u32, y: u32, scratch: &mut Vec<Hit>) -> [f32; 3] {
+        let mut peak = 0.0;
         let Some(contrast) = self.image.contrast() else {
-            return to_film(self.supersample(x, y, None, scratch));
+            return to_film(self.supersample(x, y, None, &mut peak, scratch));
         };
-        let probe = self.probe(x, y, scratch);
+        let probe = self.probe(x, y, &mut peak, scratch);
         let refine = self.needs_refining(x, y, contrast, |wx, wy| {
             if (wx, wy) == (x, y) {
                 probe
             } else {
-                self.probe(wx, wy, scratch)
+                self.probe(wx, wy, &mut peak, scratch)
             }
         });
         if refine {
-            to_film(self.supersample(x, y, Some(probe), scratch))
+            to_film(self.supersample(x, y, Some(probe), &mut peak, scratch))
         } else {
             to_film(probe)
         }
@@ -117,7 +129,16 @@ impl<'a> Renderer<'a> {
 
     /// The box average of the pixel's `aa` x `aa` samples; the probe sample's value
     /// is taken from `probe` if given (it is the same trace, summed in its place).
-    fn supersample(&self, x: u32, y: u32, probe: Option<Rgb>, scratch: &mut Vec<Hit>) -> Rgb {
+    /// `peak` rises to the largest component of a sample that counts towards
+    /// [`Film::sample_peak`] (under [`Compat::Original`] only).
+    fn supersample(
+        &self,
+        x: u32,
+        y: u32,
+        probe: Option<Rgb>,
+        peak: &mut f32,
+        scratch: &mut Vec<Hit>,
+    ) -> Rgb {
         let aa = self.image.aa.max(1);
         let step = 1.0 / f64::from(aa);
         let (pi, pj) = probe_index(aa);
@@ -126,24 +147,46 @@ impl<'a> Renderer<'a> {
             for i in 0..aa {
                 sum += match probe {
                     Some(value) if (i, j) == (pi, pj) => value,
-                    _ => self.sample(x, y, i, j, scratch),
+                    _ => self.sample(x, y, i, j, peak, scratch),
                 };
             }
         }
-        sum * (step * step)
+        match self.image.compat {
+            Compat::Rt => sum * (step * step),
+            // The original divides the sum by the patch size.
+            Compat::Original => sum / f64::from(aa * aa),
+        }
     }
 
     /// Sub-pixel sample `(i, j)` of pixel `(x, y)`: the light along the ray through
-    /// the centre of sub-pixel `(i, j)` of the `aa` x `aa` grid.
+    /// the centre of sub-pixel `(i, j)` of the `aa` x `aa` grid, or under
+    /// [`Compat::Original`] its repaired value ([`Renderer::original_sample`]).
     ///
     /// With a thin-lens camera, sub-pixel sample `k = j aa + i` goes through the lens
     /// position [`lens_sample`]`(x, y, k, aa)`.
     #[inline]
-    fn sample(&self, x: u32, y: u32, i: u32, j: u32, scratch: &mut Vec<Hit>) -> Rgb {
+    fn sample(
+        &self,
+        x: u32,
+        y: u32,
+        i: u32,
+        j: u32,
+        peak: &mut f32,
+        scratch: &mut Vec<Hit>,
+    ) -> Rgb {
         let ImageSettings {
-            width, height, aa, ..
+            width,
+            height,
+            aa,
+            compat,
+            ..
         } = self.image;
         let aa = aa.max(1);
+        if compat == Compat::Original {
+            let si = u64::from(x) * u64::from(aa) + u64::from(i);
+            let sj = u64::from(y) * u64::from(aa) + u64::from(j);
+            return self.original_sample(si, sj, peak, scratch);
+        }
         let step = 1.0 / f64::from(aa);
         let fy = f64::from(y) + (f64::from(j) + 0.5) * step;
         let fx = f64::from(x) + (f64::from(i) + 0.5) * step;
@@ -155,6 +198,68 @@ impl<'a> Renderer<'a> {
             camera.ray(fx, fy, width, height)
         };
         self.scene.trace(&ray, Rgb::ONE, scratch)
+    }
+
+    /// Sample `(si, sj)` of the large image of `width aa` x `height aa` samples under
+    /// [`Compat::Original`]: its light if it is not ambiguous (and then `peak` rises
+    /// to its largest component), else the mean of the non-ambiguous samples among
+    /// its 3 x 3 neighbours in the large image, black if there are none (the
+    /// original's `ResolveAmbiguousPixel`). A neighbour is traced again here, in
+    /// whatever pixel or tile it lies: a sample is a function of its coordinates, so
+    /// the repair does not depend on the tiling, and ambiguous samples are rare
+    /// enough (97 of 360,000 in the kaleidoscope) that the extra traces cost nothing
+    /// measurable.
+    fn original_sample(&self, si: u64, sj: u64, peak: &mut f32, scratch: &mut Vec<Hit>) -> Rgb {
+        if let Some(colour) = self.original_trace(si, sj, scratch) {
+            *peak = peak.max(colour.max_element() as f32);
+            return colour;
+        }
+        let aa = u64::from(self.image.aa.max(1));
+        let (wide, high) = (
+            u64::from(self.image.width) * aa,
+            u64::from(self.image.height) * aa,
+        );
+        let mut sum = Rgb::ZERO;
+        let mut found = 0u32;
+        // The original's order: columns outer, rows inner.
+        for ni in si.saturating_sub(1)..=(si + 1).min(wide - 1) {
+            for nj in sj.saturating_sub(1)..=(sj + 1).min(high - 1) {
+                if (ni, nj) == (si, sj) {
+                    continue;
+                }
+                if let Some(colour) = self.original_trace(ni, nj, scratch) {
+                    sum += colour;
+                    found += 1;
+                }
+            }
+        }
+        if found > 0 {
+            sum / f64::from(found)
+        } else {
+            Rgb::ZERO
+        }
+    }
+
+    /// The light of sample `(si, sj)` of the large image by the original's camera
+    /// and recursion ([`Scene::trace_original`]), `None` if it is ambiguous.
+    fn original_trace(&self, si: u64, sj: u64, scratch: &mut Vec<Hit>) -> Option<Rgb> {
+        let ImageSettings {
+            width, height, aa, ..
+        } = self.image;
+        let aa = aa.max(1);
+        let camera = &self.scene.camera;
+        let ray = if camera.has_aperture() {
+            let step = f64::from(aa);
+            let big = u64::from(aa);
+            // Pixel and sub-pixel of the sample (in range: `si < width aa`).
+            let (x, i) = ((si / big) as u32, (si % big) as u32);
+            let (y, j) = ((sj / big) as u32, (sj % big) as u32);
+            let uv = lens_sample(x, y, j * aa + i, aa);
+            camera.ray_through_lens(si as f64 / step, sj as f64 / step, uv, width, height)
+        } else {
+            camera.corner_ray(si, sj, width, height, aa)
+        };
+        self.scene.trace_original(&ray, scratch)
     }
 
     /// True if the probes of pixel `(x, y)` and its neighbours within the image
@@ -176,31 +281,39 @@ impl<'a> Renderer<'a> {
     }
 
     /// The probe of pixel `(x, y)`: its sample nearest the centre.
-    fn probe(&self, x: u32, y: u32, scratch: &mut Vec<Hit>) -> Rgb {
+    fn probe(&self, x: u32, y: u32, peak: &mut f32, scratch: &mut Vec<Hit>) -> Rgb {
         let (i, j) = probe_index(self.image.aa.max(1));
-        self.sample(x, y, i, j, scratch)
+        self.sample(x, y, i, j, peak, scratch)
     }
 
-    /// Renders `tile` into `out`, row-major within the tile, and returns the number of
-    /// camera samples traced (fewer than the tile's share of
-    /// [`Renderer::sample_count`] with adaptive supersampling).
+    /// Renders `tile` into `out`, row-major within the tile, and reports the number
+    /// of camera samples traced (fewer than the tile's share of
+    /// [`Renderer::sample_count`] with adaptive supersampling) and, under
+    /// [`Compat::Original`], the tile's sample peak (see [`TileReport`]).
     ///
     /// # Panics
     /// If `out` does not hold exactly `tile.len()` pixels.
-    pub fn render_tile(&self, tile: Tile, out: &mut [[f32; 3]]) -> u64 {
+    pub fn render_tile(&self, tile: Tile, out: &mut [[f32; 3]]) -> TileReport {
         assert_eq!(out.len(), tile.len(), "the buffer must be the tile's size");
         let mut scratch = Vec::new();
+        let mut peak = 0.0f32;
+        let report = |samples: u64, peak: f32| TileReport {
+            samples,
+            sample_peak: (self.image.compat == Compat::Original).then_some(peak),
+        };
         let Some(contrast) = self.image.contrast() else {
             let coords = (tile.y..tile.y + tile.height)
                 .flat_map(|y| (tile.x..tile.x + tile.width).map(move |x| (x, y)));
             for (slot, (x, y)) in out.iter_mut().zip(coords) {
-                *slot = to_film(self.supersample(x, y, None, &mut scratch));
+                *slot = to_film(self.supersample(x, y, None, &mut peak, &mut scratch));
             }
             let aa = u64::from(self.image.aa.max(1));
-            return tile.len() as u64 * aa * aa;
+            return report(tile.len() as u64 * aa * aa, peak);
         };
         // The probes of the tile and of a border of one pixel around it (within the
-        // image), row-major.
+        // image), row-major. A border probe is a probe of another tile's pixel, which
+        // that tile counts towards its peak too: the largest over the tiles is the
+        // same.
         let x0 = tile.x.saturating_sub(1);
         let y0 = tile.y.saturating_sub(1);
         let x1 = (tile.x + tile.width + 1).min(self.image.width);
@@ -208,7 +321,7 @@ impl<'a> Renderer<'a> {
         let pw = (x1 - x0) as usize;
         let probes: Vec<Rgb> = (y0..y1)
             .flat_map(|y| (x0..x1).map(move |x| (x, y)))
-            .map(|(x, y)| self.probe(x, y, &mut scratch))
+            .map(|(x, y)| self.probe(x, y, &mut peak, &mut scratch))
             .collect();
         let at = |x: u32, y: u32| probes[(y - y0) as usize * pw + (x - x0) as usize];
         let mut traced = probes.len() as u64;
@@ -219,12 +332,12 @@ impl<'a> Renderer<'a> {
             let probe = at(x, y);
             *slot = if self.needs_refining(x, y, contrast, at) {
                 traced += extra;
-                to_film(self.supersample(x, y, Some(probe), &mut scratch))
+                to_film(self.supersample(x, y, Some(probe), &mut peak, &mut scratch))
             } else {
                 to_film(probe)
             };
         }
-        traced
+        report(traced, peak)
     }
 
     /// Renders the whole film on the calling thread.
@@ -236,7 +349,8 @@ impl<'a> Renderer<'a> {
             width: self.image.width,
             height: self.image.height,
         };
-        self.render_tile(tile, film.pixels_mut());
+        let report = self.render_tile(tile, film.pixels_mut());
+        film.set_sample_peak(report.sample_peak);
         film
     }
 
@@ -245,6 +359,33 @@ impl<'a> Renderer<'a> {
     pub fn sample_count(&self) -> u64 {
         let aa = u64::from(self.image.aa.max(1));
         u64::from(self.image.width) * u64::from(self.image.height) * aa * aa
+    }
+}
+
+/// What rendering a tile reports besides its pixels ([`Renderer::render_tile`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct TileReport {
+    /// The number of camera samples traced.
+    pub samples: u64,
+    /// Under [`Compat::Original`], the largest R, G or B of the non-ambiguous samples
+    /// traced for the tile's pixels (0 if there are none; with adaptive
+    /// supersampling, of the samples traced); `None` under [`Compat::Rt`]. The
+    /// largest over the tiles of an image is its [`Film::sample_peak`], whatever the
+    /// tiling.
+    pub sample_peak: Option<f32>,
+}
+
+impl TileReport {
+    /// The report of two tiles together: samples summed, the larger peak.
+    pub fn merge(self, other: TileReport) -> TileReport {
+        let sample_peak = match (self.sample_peak, other.sample_peak) {
+            (Some(a), Some(b)) => Some(a.max(b)),
+            (a, b) => a.or(b),
+        };
+        TileReport {
+            samples: self.samples + other.samples,
+            sample_peak,
+        }
     }
 }
 

@@ -38,6 +38,10 @@
 //! The three are summed in that order. Camera rays start in the ambient medium
 //! ([`TraceOptions::ambient_ior`]), as in the original.
 //!
+//! [`Scene::trace_original`] is the same recursion by the original's own rules where
+//! they differ (its depth count, dim rays, every matte term, ties): see
+//! [`crate::Compat::Original`].
+//!
 //! # Normals
 //!
 //! [`Hit::normal`] points out of the solid. The matte term uses it as it is, as the
@@ -65,6 +69,7 @@
 //! holes) takes the index of the surface it crossed, so a glass scan still refracts;
 //! it leaves into whatever contains the point past its exit, or the ambient medium.
 
+use crate::compat::TIE_TOLERANCE;
 use crate::{Camera, Light, Material, Rgb};
 use rt_geom::{Aggregate, Departure, Hit, SurfaceTag, offset_ray_origin};
 use rt_math::{DVec2, DVec3, Ray};
@@ -193,37 +198,77 @@ impl Scene {
         depth: u32,
         scratch: &mut Vec<Hit>,
     ) -> Rgb {
-        self.trace_from(
+        let mut tie = false;
+        self.trace_from::<false>(
             ray,
             Departure::ANYWHERE,
             intensity,
             medium_ior,
             depth,
+            &mut tie,
             scratch,
         )
     }
 
+    /// The light a camera ray carries back by the original program's recursion
+    /// ([`crate::Compat::Original`], rules 2 and 3), from the ambient medium at full
+    /// intensity; `None` if the closest hit of some ray along it is a tie
+    /// ([`Aggregate::is_tie`] within [`TIE_TOLERANCE`]), which makes the sample
+    /// ambiguous. The rest of an ambiguous sample is not traced: the original
+    /// abandons it too.
+    pub fn trace_original(&self, ray: &Ray, scratch: &mut Vec<Hit>) -> Option<Rgb> {
+        let mut tie = false;
+        let colour = self.trace_from::<true>(
+            ray,
+            Departure::ANYWHERE,
+            Rgb::ONE,
+            self.options.ambient_ior,
+            0,
+            &mut tie,
+            scratch,
+        );
+        (!tie).then_some(colour)
+    }
+
     /// [`Scene::trace_in`] for a ray that starts at `from` (a secondary ray, which
-    /// need not test the solid it leaves when it cannot meet it again).
-    fn trace_from(
+    /// need not test the solid it leaves when it cannot meet it again). With
+    /// `ORIGINAL`, the original program's recursion instead ([`crate::Compat::Original`]):
+    /// a tie sets `tie` and abandons the trace.
+    #[allow(clippy::too_many_arguments)]
+    fn trace_from<const ORIGINAL: bool>(
         &self,
         ray: &Ray,
         from: Departure,
         intensity: Rgb,
         medium_ior: f64,
         depth: u32,
+        tie: &mut bool,
         scratch: &mut Vec<Hit>,
     ) -> Rgb {
-        if depth > self.options.max_depth || self.is_dropped(intensity) {
+        if !ORIGINAL && (depth > self.options.max_depth || self.is_dropped(intensity)) {
             return Rgb::ZERO;
         }
-        match self
+        let Some(hit) = self
             .geometry
             .closest_hit_from(ray, from, 0.0, f64::INFINITY, scratch)
-        {
-            Some(hit) => self.shade(ray, &hit, intensity, medium_ior, depth, scratch),
-            None => intensity * self.background,
+        else {
+            return intensity * self.background;
+        };
+        if ORIGINAL {
+            if self
+                .geometry
+                .is_tie(ray, from, &hit, TIE_TOLERANCE, scratch)
+            {
+                *tie = true;
+                return Rgb::ZERO;
+            }
+            // The original finds the hit before it checks the depth and the
+            // intensity, and shades levels 1 to `max_depth` (depths below it here).
+            if depth >= self.options.max_depth || self.is_dropped(intensity) {
+                return Rgb::ZERO;
+            }
         }
+        self.shade::<ORIGINAL>(ray, &hit, intensity, medium_ior, depth, tie, scratch)
     }
 
     /// True if a ray of this intensity is not followed.
@@ -256,13 +301,17 @@ impl Scene {
         }
     }
 
-    fn shade(
+    /// The light `ray` brings back from `hit`: matte, refraction, reflection. With
+    /// `ORIGINAL`, by the original's rules ([`crate::Compat::Original`]).
+    #[allow(clippy::too_many_arguments)]
+    fn shade<const ORIGINAL: bool>(
         &self,
         ray: &Ray,
         hit: &Hit,
         intensity: Rgb,
         medium_ior: f64,
         depth: u32,
+        tie: &mut bool,
         scratch: &mut Vec<Hit>,
     ) -> Rgb {
         let material = self.material(hit);
@@ -284,7 +333,8 @@ impl Scene {
                 &smoothed
             };
             let weight = material.opacity * material.matte_at(hit, mesh_uv) * intensity;
-            if !self.is_dropped(weight) {
+            // The original gathers every matte term.
+            if ORIGINAL || !self.is_dropped(weight) {
                 colour += weight * self.direct_light(lit, scratch);
             }
         }
@@ -299,21 +349,32 @@ impl Scene {
             bounce = self.bounce_about(ray, hit, hit.normal, medium_ior, mesh_uv);
         }
         if let Some(refraction) = bounce.refracted {
-            colour += self.trace_from(
+            colour += self.trace_from::<ORIGINAL>(
                 &refraction.ray,
                 Departure::from_hit(hit, refraction.ray.dir),
                 refraction.weight * intensity,
                 refraction.ior,
                 depth + 1,
+                tie,
                 scratch,
             );
+            if ORIGINAL && *tie {
+                return Rgb::ZERO;
+            }
         }
-        colour += self.trace_from(
+        let reflected_intensity = bounce.reflected_weight * intensity;
+        // The original traces a reflected ray only if it is bright enough (rt drops a
+        // dim one at its start, before any search: the same light).
+        if ORIGINAL && self.is_dropped(reflected_intensity) {
+            return colour;
+        }
+        colour += self.trace_from::<ORIGINAL>(
             &bounce.reflected,
             Departure::from_hit(hit, bounce.reflected.dir),
-            bounce.reflected_weight * intensity,
+            reflected_intensity,
             medium_ior,
             depth + 1,
+            tie,
             scratch,
         );
         colour

@@ -14,6 +14,12 @@ pub enum ToneMap {
         /// Exposure in stops.
         exposure: f64,
     },
+    /// The original program's `normalize` exactly ([`crate::Compat::Original`], its
+    /// `ConvertPixelValue`): each component `v` becomes `int(255 v / max)`,
+    /// truncated and clamped to `0..=255`, where `max` is the largest component of
+    /// any *sample* ([`Film::sample_peak`]; the largest pixel component for a film
+    /// without one). No gamma.
+    OriginalNormalize,
 }
 
 impl Default for ToneMap {
@@ -37,35 +43,62 @@ impl ToneMap {
     /// component found once), to encode it a row at a time ([`Rgb8Mapping::row`])
     /// without an image-sized buffer.
     pub fn mapping(&self, film: &Film) -> Rgb8Mapping {
-        let scale = match *self {
+        let rule = match *self {
             ToneMap::Normalize => {
                 let max = film.max_component();
-                if max > 0.0 { 1.0 / f64::from(max) } else { 0.0 }
+                Rule::Round {
+                    scale: if max > 0.0 { 1.0 / f64::from(max) } else { 0.0 },
+                    srgb: false,
+                }
             }
-            ToneMap::Srgb { exposure } => exposure.exp2(),
+            ToneMap::Srgb { exposure } => Rule::Round {
+                scale: exposure.exp2(),
+                srgb: true,
+            },
+            ToneMap::OriginalNormalize => Rule::Truncate {
+                max: f64::from(film.sample_peak().unwrap_or_else(|| film.max_component())),
+            },
         };
-        Rgb8Mapping {
-            scale,
-            srgb: matches!(self, ToneMap::Srgb { .. }),
-        }
+        Rgb8Mapping { rule }
     }
 }
 
 /// A [`ToneMap`] fixed for one film: linear values to 8-bit display values.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Rgb8Mapping {
-    scale: f64,
-    srgb: bool,
+    rule: Rule,
+}
+
+/// How an [`Rgb8Mapping`] encodes a component.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Rule {
+    /// Scale, clip to `0..=1`, the sRGB curve if `srgb`, then round to `0..=255`.
+    Round { scale: f64, srgb: bool },
+    /// `int(255 v / max)` clamped to `0..=255`: the original's rule, computed in the
+    /// same order, so that a component equal to `max` gives 255 exactly.
+    Truncate { max: f64 },
 }
 
 impl Rgb8Mapping {
     /// One linear component as an 8-bit value.
     #[inline]
     pub fn encode(&self, v: f32) -> u8 {
-        let v = (f64::from(v) * self.scale).clamp(0.0, 1.0);
-        let v = if self.srgb { srgb_encode(v) } else { v };
-        // In 0..=255 after the clamp, so the cast cannot truncate.
-        (v * 255.0).round() as u8
+        match self.rule {
+            Rule::Round { scale, srgb } => {
+                let v = (f64::from(v) * scale).clamp(0.0, 1.0);
+                let v = if srgb { srgb_encode(v) } else { v };
+                // In 0..=255 after the clamp, so the cast cannot truncate.
+                (v * 255.0).round() as u8
+            }
+            Rule::Truncate { max } => {
+                if !(max > 0.0) {
+                    return 0;
+                }
+                // `as` truncates towards zero and saturates (NaN gives 0), then the
+                // clamp is the original's.
+                (255.0 * f64::from(v) / max).clamp(0.0, 255.0) as u8
+            }
+        }
     }
 
     /// Row `y` of `film` as 8-bit RGB into `out`, 3 bytes a pixel; `out` must hold

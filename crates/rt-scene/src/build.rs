@@ -4,7 +4,7 @@
 use crate::format::{
     CameraDef, Colour, CuboidDef, ImageDef, Ior, LightDef, LightKind, MaterialDef, MeshDef,
     NodeDef, PolyhedronDef, RenderDef, SceneFile, ShadowDef, StepDef, TextureDef, TextureKind,
-    ToneMapDef, Vec3,
+    ToneMapDef, Vec3, CompatDef,
 };
 use crate::{ImportOptions, LoadedScene, MaterialTags, SceneError, load_mesh};
 use rt_geom::mesh::polyhedra;
@@ -15,7 +15,7 @@ use rt_geom::{
 use rt_math::{DVec2, DVec3};
 use rt_optics::texture::{Checker3d, ChessBoard, ImageTexture, Texels, Texture, UvMapping};
 use rt_optics::{
-    Camera, ImageSettings, Light, LookAt, Material, Rgb, Scene, ShadowRule, ThinLens, ToneMap,
+    Camera, Compat, ImageSettings, Light, LookAt, Material, Rgb, Scene, ShadowRule, ThinLens, ToneMap,
     TraceOptions, named_ior,
 };
 use serde_spanned::Spanned;
@@ -179,9 +179,20 @@ fn image_settings(def: &ImageDef) -> Result<(ImageSettings, ToneMap)> {
         Some(e) => finite(e, "exposure")?,
         None => 0.0,
     };
-    let tonemap = match def.tonemap.unwrap_or(ToneMapDef::Srgb) {
-        ToneMapDef::Normalize => ToneMap::Normalize,
-        ToneMapDef::Srgb => ToneMap::Srgb { exposure },
+    let compat = match def.compat {
+        Some(CompatDef::Original) => Compat::Original,
+        Some(CompatDef::Rt) | None => Compat::Rt,
+    };
+    // The original's image formation brings its own `normalize` (and it has no
+    // other tone map, so that is the default there).
+    let default_tonemap = match compat {
+        Compat::Original => ToneMapDef::Normalize,
+        Compat::Rt => ToneMapDef::Srgb,
+    };
+    let tonemap = match (def.tonemap.unwrap_or(default_tonemap), compat) {
+        (ToneMapDef::Normalize, Compat::Original) => ToneMap::OriginalNormalize,
+        (ToneMapDef::Normalize, Compat::Rt) => ToneMap::Normalize,
+        (ToneMapDef::Srgb, _) => ToneMap::Srgb { exposure },
     };
     let adaptive = match &def.adaptive {
         Some(c) => Some(closed_range(
@@ -194,6 +205,7 @@ fn image_settings(def: &ImageDef) -> Result<(ImageSettings, ToneMap)> {
     };
     let image = ImageSettings {
         adaptive,
+        compat,
         ..ImageSettings::new(width, height, aa)
     };
     Ok((image, tonemap))

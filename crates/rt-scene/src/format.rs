@@ -40,6 +40,16 @@ pub(crate) struct ImageDef {
     pub adaptive: Option<Spanned<f64>>,
     pub tonemap: Option<ToneMapDef>,
     pub exposure: Option<Spanned<f64>>,
+    /// Whose rules form the image: rt's, or the original program's.
+    pub compat: Option<CompatDef>,
+}
+
+/// `[image] compat`: whose image formation rules to follow.
+#[derive(Clone, Copy, Debug, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub(crate) enum CompatDef {
+    Rt,
+    Original,
 }
 
 /// The tone-mapping rule by name.
