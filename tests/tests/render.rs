@@ -103,7 +103,8 @@ fn spheres_look_at_scene_snapshot() {
 }
 
 /// The sphere scene's pixels equal `matte * light * max(0, n.L^) / |L|^2`, computed
-/// here from scratch (ray, quadratic, normal) rather than with the tracer's code.
+/// here from scratch (the original's sample direction, quadratic, normal) rather than
+/// with the tracer's code.
 #[test]
 fn sphere_pixels_match_the_matte_formula() {
     let loaded = load_scene("sphere");
@@ -126,10 +127,15 @@ fn sphere_pixels_match_the_matte_formula() {
         (0, 0),
         (41, 5),
     ] {
-        let ray = loaded
-            .scene
-            .camera
-            .ray(f64::from(x) + 0.5, f64::from(y) + 0.5, w, h);
+        // The original's sample (x, y) at aa = 1: direction
+        // ((x - W/2) / Z, (H/2 - y) / Z, -1) with Z = zoom min(W, H), zoom 3.
+        let z = 3.0 * f64::from(w.min(h));
+        let dir = DVec3::new(
+            (f64::from(x) - f64::from(w) / 2.0) / z,
+            (f64::from(h) / 2.0 - f64::from(y)) / z,
+            -1.0,
+        );
+        let ray = Ray::new(DVec3::ZERO, dir);
         let expected = match sphere_hit(&ray, centre, radius) {
             Some(t) => {
                 let p = ray.at(t);
@@ -174,31 +180,39 @@ fn sphere_hit(ray: &Ray, centre: DVec3, radius: f64) -> Option<f64> {
     (disc >= 0.0).then(|| (-b - disc.sqrt()) / (2.0 * a))
 }
 
-/// The image does not depend on how it is cut into tiles.
+/// The image does not depend on how it is cut into tiles, by either set of image
+/// formation rules: under the original's (`kaleid`, whose middle column ties and is
+/// healed from neighbouring samples that may lie in another tile), the healed samples
+/// and the largest sample are the same for any tiling too.
 #[test]
 fn tiles_do_not_change_pixels() {
-    let loaded = load_scene("spheres");
-    let image = rt_optics::ImageSettings {
-        width: 70,
-        height: 45,
-        aa: 2,
-        adaptive: None,
-    };
-    let renderer = rt_optics::Renderer::new(&loaded.scene, image);
-    let whole = renderer.render();
-    for size in [1, 7, 16, 64] {
-        let mut film = renderer.film();
-        for tile in film.tiles(size) {
-            let mut buf = vec![[0.0; 3]; tile.len()];
-            renderer.render_tile(tile, &mut buf);
-            film.put_tile(tile, &buf);
+    for (name, compat, (width, height, aa)) in [
+        ("spheres", rt_optics::Compat::Rt, (70, 45, 2)),
+        ("kaleid", rt_optics::Compat::Original, (60, 60, 2)),
+    ] {
+        let loaded = load_scene(name);
+        let image = rt_optics::ImageSettings::new(width, height, aa).with_compat(compat);
+        let renderer = rt_optics::Renderer::new(&loaded.scene, image);
+        let whole = renderer.render();
+        assert_eq!(whole.sample_peak().is_some(), compat == rt_optics::Compat::Original);
+        for size in [1, 7, 16, 64] {
+            let mut film = renderer.film();
+            let mut report = rt_optics::TileReport::default();
+            for tile in film.tiles(size) {
+                let mut buf = vec![[0.0; 3]; tile.len()];
+                report = report.merge(renderer.render_tile(tile, &mut buf));
+                film.put_tile(tile, &buf);
+            }
+            assert_eq!(report.sample_peak, whole.sample_peak(), "{name}: tile size {size}");
+            film.set_sample_peak(report.sample_peak);
+            assert_eq!(film, whole, "{name}: tile size {size}");
+            let mut banded = renderer.film();
+            for (tile, pixels) in banded.bands_mut(size) {
+                renderer.render_tile(tile, pixels);
+            }
+            banded.set_sample_peak(whole.sample_peak());
+            assert_eq!(banded, whole, "{name}: bands of {size} rows");
         }
-        assert_eq!(film, whole, "tile size {size}");
-        let mut banded = renderer.film();
-        for (tile, pixels) in banded.bands_mut(size) {
-            renderer.render_tile(tile, pixels);
-        }
-        assert_eq!(banded, whole, "bands of {size} rows");
     }
 }
 
@@ -254,10 +268,14 @@ fn kaleidoscope_has_no_speckles() {
     assert_eq!(speckles, [], "isolated outliers");
 }
 
-/// The kaleidoscope's ambiguous samples, by the original's rules: where two mirrors
-/// meet, in the column `x = 0` of its 600 x 600 samples, rays hit both mirrors at the
-/// same distance. The original repaired 97 such samples (the inventory's count);
-/// every one found here lies in that column, and the column holds them all.
+/// The kaleidoscope's ambiguous samples, by the original's rules: where the two upper
+/// mirrors meet, in the column `x = 0` of its 600 x 600 samples, a ray hits both
+/// mirrors' inner faces at the same point. The seam is the line `x = 0`,
+/// `y = 2 (s - b) = 2/sqrt(3)` (the inner faces lie `s - b` from the axis), and the
+/// mirrors end at `z = -20`; sample row `j` looks up at `y/z = (300 - j) / 3600`, so it
+/// meets the seam on the mirrors for `j <= 300 - 3600 (2/sqrt(3)) / 20 = 92.15`: rows
+/// 0 to 92, 93 samples. (The inventory counts 97 in this column; its scene and the
+/// geometry above give 93, and no other sample ties at any depth.)
 #[test]
 fn kaleidoscope_ties_lie_in_the_middle_column() {
     let loaded = load_scene("kaleid");
@@ -276,8 +294,8 @@ fn kaleidoscope_ties_lie_in_the_middle_column() {
     }
     let off_column: Vec<_> = ambiguous.iter().filter(|&&(si, _)| si != 300).collect();
     assert_eq!(off_column, Vec::<&(u64, u64)>::new(), "ties off the column x = 0");
-    eprintln!("{} ambiguous samples: {:?}", ambiguous.len(), ambiguous);
-    assert_eq!(ambiguous.len(), 97);
+    let rows: Vec<u64> = ambiguous.iter().map(|&(_, sj)| sj).collect();
+    assert_eq!(rows, (0..=92).collect::<Vec<u64>>(), "rows of the column that tie");
 }
 
 /// A compact mesh (`compact = true`) renders the same image as the default layout

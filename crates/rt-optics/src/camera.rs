@@ -171,4 +171,32 @@ mod tests {
         let right = cam.ray(100.0, 50.0, 100, 100).dir;
         assert!(right.x > 0.0);
     }
+
+    /// The original's sample directions, from its formula written out by hand: torus1's
+    /// image (420 x 300 pixels, zoom 5.5, aa 2) has 840 x 600 samples and
+    /// `Z = 2 * 5.5 * 300 = 3300`.
+    #[test]
+    fn corner_rays_follow_the_original_formula() {
+        let cam = Camera::Zoom { zoom: 5.5 };
+        let dir = |si, sj| cam.corner_ray(si, sj, 420, 300, 2).dir;
+        assert_eq!(dir(0, 0), DVec3::new(-420.0 / 3300.0, 300.0 / 3300.0, -1.0));
+        assert_eq!(dir(839, 599), DVec3::new(419.0 / 3300.0, -299.0 / 3300.0, -1.0));
+        // The middle column and row: exactly on the axes.
+        assert_eq!(dir(420, 300), DVec3::new(0.0, 0.0, -1.0));
+        assert_eq!(dir(420, 17).x, 0.0);
+        assert_eq!(dir(3, 300).y, 0.0);
+        // A sample sits at its sub-pixel's top-left corner: the same line of sight as
+        // the film position (si / aa, sj / aa), half a sample from the sub-pixel's
+        // centre.
+        for (si, sj) in [(0, 0), (123, 456), (839, 599)] {
+            let corner = dir(si, sj);
+            let film = cam.ray(si as f64 / 2.0, sj as f64 / 2.0, 420, 300).dir;
+            assert!(corner.cross(film).length() < 1e-15 * film.length(), "{si}, {sj}");
+        }
+        // At aa = 1 the kaleidoscope's column 300 of 600 is x = 0 for every row.
+        let kaleid = Camera::Zoom { zoom: 6.0 };
+        for sj in 0..600 {
+            assert_eq!(kaleid.corner_ray(300, sj, 600, 600, 1).dir.x, 0.0);
+        }
+    }
 }

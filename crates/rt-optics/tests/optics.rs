@@ -863,12 +863,7 @@ fn renders_are_identical_across_runs_and_tiles() {
     let s = showcase();
     let renderer = Renderer::new(
         &s,
-        ImageSettings {
-            width: 37,
-            height: 23,
-            aa: 2,
-            adaptive: None,
-        },
+        ImageSettings::new(37, 23, 2),
     );
     let whole = renderer.render();
     assert_eq!(bits(&whole), bits(&renderer.render()));
@@ -957,12 +952,7 @@ fn zero_aperture_is_the_pinhole_camera() {
     let Camera::ThinLens(lens) = s.camera else {
         unreachable!("the showcase has a thin lens");
     };
-    let settings = ImageSettings {
-        width: 32,
-        height: 24,
-        aa: 3,
-        adaptive: None,
-    };
+    let settings = ImageSettings::new(32, 24, 3);
     s.camera = Camera::LookAt(lens.view);
     let pinhole = Renderer::new(&s, settings).render();
     s.camera = Camera::ThinLens(ThinLens {
@@ -1009,7 +999,7 @@ fn adaptive_supersampling_refines_edges_only() {
     let (mut traced, mut probe_rows) = (0, 0);
     let mut banded = adaptive.film();
     for (tile, out) in banded.bands_mut(4) {
-        traced += adaptive.render_tile(tile, out);
+        traced += adaptive.render_tile(tile, out).samples;
         probe_rows += u64::from((tile.y + tile.height + 1).min(31) - tile.y.saturating_sub(1));
     }
     assert_eq!(bits(&whole), bits(&banded));

@@ -433,12 +433,7 @@ fn textured_renders_are_identical_across_runs_and_tiles() {
     let s = textured_scene();
     let renderer = Renderer::new(
         &s,
-        ImageSettings {
-            width: 60,
-            height: 36,
-            aa: 2,
-            adaptive: None,
-        },
+        ImageSettings::new(60, 36, 2),
     );
     let whole = renderer.render();
     assert_eq!(bits(&whole), bits(&renderer.render()));
@@ -509,12 +504,7 @@ fn untextured_and_uniformly_textured_renders_agree() {
         ],
         lights,
     );
-    let image = ImageSettings {
-        width: 40,
-        height: 30,
-        aa: 2,
-        adaptive: None,
-    };
+    let image = ImageSettings::new(40, 30, 2);
     let a = Renderer::new(&plain, image).render();
     let b = Renderer::new(&textured, image).render();
     assert!(a.max_component() > 0.0);
@@ -591,12 +581,7 @@ fn mesh_coordinates_place_an_image_as_its_projection_does() {
         s.camera = Camera::Zoom { zoom: 0.8 };
         s
     };
-    let image = ImageSettings {
-        width: 48,
-        height: 36,
-        aa: 2,
-        adaptive: None,
-    };
+    let image = ImageSettings::new(48, 36, 2);
     let by_uv = Renderer::new(&with(UvMapping::Mesh, Some(UvMapping::Mesh)), image).render();
     let projected = Renderer::new(&with(planar, None), image).render();
     let scale = projected.max_component();
