@@ -194,7 +194,10 @@ fn tiles_do_not_change_pixels() {
         let image = rt_optics::ImageSettings::new(width, height, aa).with_compat(compat);
         let renderer = rt_optics::Renderer::new(&loaded.scene, image);
         let whole = renderer.render();
-        assert_eq!(whole.sample_peak().is_some(), compat == rt_optics::Compat::Original);
+        assert_eq!(
+            whole.sample_peak().is_some(),
+            compat == rt_optics::Compat::Original
+        );
         for size in [1, 7, 16, 64] {
             let mut film = renderer.film();
             let mut report = rt_optics::TileReport::default();
@@ -203,7 +206,11 @@ fn tiles_do_not_change_pixels() {
                 report = report.merge(renderer.render_tile(tile, &mut buf));
                 film.put_tile(tile, &buf);
             }
-            assert_eq!(report.sample_peak, whole.sample_peak(), "{name}: tile size {size}");
+            assert_eq!(
+                report.sample_peak,
+                whole.sample_peak(),
+                "{name}: tile size {size}"
+            );
             film.set_sample_peak(report.sample_peak);
             assert_eq!(film, whole, "{name}: tile size {size}");
             let mut banded = renderer.film();
@@ -293,9 +300,17 @@ fn kaleidoscope_ties_lie_in_the_middle_column() {
         }
     }
     let off_column: Vec<_> = ambiguous.iter().filter(|&&(si, _)| si != 300).collect();
-    assert_eq!(off_column, Vec::<&(u64, u64)>::new(), "ties off the column x = 0");
+    assert_eq!(
+        off_column,
+        Vec::<&(u64, u64)>::new(),
+        "ties off the column x = 0"
+    );
     let rows: Vec<u64> = ambiguous.iter().map(|&(_, sj)| sj).collect();
-    assert_eq!(rows, (0..=92).collect::<Vec<u64>>(), "rows of the column that tie");
+    assert_eq!(
+        rows,
+        (0..=92).collect::<Vec<u64>>(),
+        "rows of the column that tie"
+    );
 }
 
 /// A compact mesh (`compact = true`) renders the same image as the default layout

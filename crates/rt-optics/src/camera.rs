@@ -180,7 +180,10 @@ mod tests {
         let cam = Camera::Zoom { zoom: 5.5 };
         let dir = |si, sj| cam.corner_ray(si, sj, 420, 300, 2).dir;
         assert_eq!(dir(0, 0), DVec3::new(-420.0 / 3300.0, 300.0 / 3300.0, -1.0));
-        assert_eq!(dir(839, 599), DVec3::new(419.0 / 3300.0, -299.0 / 3300.0, -1.0));
+        assert_eq!(
+            dir(839, 599),
+            DVec3::new(419.0 / 3300.0, -299.0 / 3300.0, -1.0)
+        );
         // The middle column and row: exactly on the axes.
         assert_eq!(dir(420, 300), DVec3::new(0.0, 0.0, -1.0));
         assert_eq!(dir(420, 17).x, 0.0);
@@ -191,7 +194,10 @@ mod tests {
         for (si, sj) in [(0, 0), (123, 456), (839, 599)] {
             let corner = dir(si, sj);
             let film = cam.ray(si as f64 / 2.0, sj as f64 / 2.0, 420, 300).dir;
-            assert!(corner.cross(film).length() < 1e-15 * film.length(), "{si}, {sj}");
+            assert!(
+                corner.cross(film).length() < 1e-15 * film.length(),
+                "{si}, {sj}"
+            );
         }
         // At aa = 1 the kaleidoscope's column 300 of 600 is x = 0 for every row.
         let kaleid = Camera::Zoom { zoom: 6.0 };

@@ -207,7 +207,7 @@ impl<'a> Renderer<'a> {
     /// original's `ResolveAmbiguousPixel`). A neighbour is traced again here, in
     /// whatever pixel or tile it lies: a sample is a function of its coordinates, so
     /// the repair does not depend on the tiling, and ambiguous samples are rare
-    /// enough (97 of 360,000 in the kaleidoscope) that the extra traces cost nothing
+    /// enough (93 of 360,000 in the kaleidoscope) that the extra traces cost nothing
     /// measurable.
     fn original_sample(&self, si: u64, sj: u64, peak: &mut f32, scratch: &mut Vec<Hit>) -> Rgb {
         if let Some(colour) = self.original_trace(si, sj, scratch) {

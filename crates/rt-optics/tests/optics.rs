@@ -861,10 +861,7 @@ fn showcase() -> Scene {
 #[test]
 fn renders_are_identical_across_runs_and_tiles() {
     let s = showcase();
-    let renderer = Renderer::new(
-        &s,
-        ImageSettings::new(37, 23, 2),
-    );
+    let renderer = Renderer::new(&s, ImageSettings::new(37, 23, 2));
     let whole = renderer.render();
     assert_eq!(bits(&whole), bits(&renderer.render()));
     let mut tiled = renderer.film();

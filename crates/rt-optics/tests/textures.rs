@@ -431,10 +431,7 @@ fn textured_scene() -> Scene {
 #[test]
 fn textured_renders_are_identical_across_runs_and_tiles() {
     let s = textured_scene();
-    let renderer = Renderer::new(
-        &s,
-        ImageSettings::new(60, 36, 2),
-    );
+    let renderer = Renderer::new(&s, ImageSettings::new(60, 36, 2));
     let whole = renderer.render();
     assert_eq!(bits(&whole), bits(&renderer.render()));
     let mut tiled = renderer.film();

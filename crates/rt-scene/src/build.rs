@@ -2,9 +2,9 @@
 //! detects cycles, and places solids by their transforms.
 
 use crate::format::{
-    CameraDef, Colour, CuboidDef, ImageDef, Ior, LightDef, LightKind, MaterialDef, MeshDef,
-    NodeDef, PolyhedronDef, RenderDef, SceneFile, ShadowDef, StepDef, TextureDef, TextureKind,
-    ToneMapDef, Vec3, CompatDef,
+    CameraDef, Colour, CompatDef, CuboidDef, ImageDef, Ior, LightDef, LightKind, MaterialDef,
+    MeshDef, NodeDef, PolyhedronDef, RenderDef, SceneFile, ShadowDef, StepDef, TextureDef,
+    TextureKind, ToneMapDef, Vec3,
 };
 use crate::{ImportOptions, LoadedScene, MaterialTags, SceneError, load_mesh};
 use rt_geom::mesh::polyhedra;
@@ -15,8 +15,8 @@ use rt_geom::{
 use rt_math::{DVec2, DVec3};
 use rt_optics::texture::{Checker3d, ChessBoard, ImageTexture, Texels, Texture, UvMapping};
 use rt_optics::{
-    Camera, Compat, ImageSettings, Light, LookAt, Material, Rgb, Scene, ShadowRule, ThinLens, ToneMap,
-    TraceOptions, named_ior,
+    Camera, Compat, ImageSettings, Light, LookAt, Material, Rgb, Scene, ShadowRule, ThinLens,
+    ToneMap, TraceOptions, named_ior,
 };
 use serde_spanned::Spanned;
 use std::collections::HashMap;
