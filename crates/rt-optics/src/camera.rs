@@ -70,6 +70,7 @@ impl Camera {
     /// The primary ray through film position `(fx, fy)`, measured in pixels from the
     /// top-left corner of a `width` x `height` image (so `(0.5, 0.5)` is the centre of
     /// the top-left pixel). A thin-lens camera gives the ray through its lens centre.
+    #[inline]
     pub fn ray(&self, fx: f64, fy: f64, width: u32, height: u32) -> Ray {
         let (w, h) = (f64::from(width), f64::from(height));
         match self {

@@ -209,6 +209,7 @@ impl<'a> Renderer<'a> {
     /// the repair does not depend on the tiling, and ambiguous samples are rare
     /// enough (93 of 360,000 in the kaleidoscope) that the extra traces cost nothing
     /// measurable.
+    #[inline(never)]
     fn original_sample(&self, si: u64, sj: u64, peak: &mut f32, scratch: &mut Vec<Hit>) -> Rgb {
         if let Some(colour) = self.original_trace(si, sj, scratch) {
             *peak = peak.max(colour.max_element() as f32);

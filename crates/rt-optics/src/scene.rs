@@ -335,7 +335,7 @@ impl Scene {
             let weight = material.opacity * material.matte_at(hit, mesh_uv) * intensity;
             // The original gathers every matte term.
             if ORIGINAL || !self.is_dropped(weight) {
-                colour += weight * self.direct_light(lit, scratch);
+                colour += weight * self.direct_light_for::<ORIGINAL>(lit, scratch);
             }
         }
         if material.transparency() <= 0.0 && material.gloss == Rgb::ZERO {
@@ -488,6 +488,15 @@ impl Scene {
     ///   far side (`m_i . (p - s_i) <= 0`) cost no shadow ray. A point inside the ball
     ///   receives nothing from it.
     pub fn direct_light(&self, hit: &Hit, scratch: &mut Vec<Hit>) -> Rgb {
+        self.direct_light_for::<false>(hit, scratch)
+    }
+
+    /// [`Scene::direct_light`], the same for both recursions. It is instantiated once
+    /// for each (`ORIGINAL` is the recursion's) so that each has a single caller, which
+    /// the optimiser inlines: with one function called from both, rt's own path lost
+    /// that inlining and 1-4% of its speed.
+    #[inline]
+    fn direct_light_for<const ORIGINAL: bool>(&self, hit: &Hit, scratch: &mut Vec<Hit>) -> Rgb {
         let mut sum = Rgb::ZERO;
         for light in &self.lights {
             match *light {
