@@ -455,8 +455,12 @@ impl Aggregate {
     ///
     /// A ray meets the other surface at `t` with `|t² - hit.t²| |d|² < tolerance`
     /// (the ray `o + t d`). Other solids are asked for any crossing in that window;
-    /// the hit's own solid for one past `hit.t` within it (a second crossing of the
-    /// same solid, such as the far side of a sphere the ray only grazes). A crossing
+    /// the hit's own solid for the list of its crossings there, from one solve: two
+    /// or more (such as both sides of a sphere the ray only grazes) are a tie. (Asking
+    /// it for a crossing past `hit.t` instead would find the hit itself again,
+    /// solved a second time with other rounding: the window is only about
+    /// `1e-8` wide at the gallery's distances, where a torus root moves by that
+    /// much between two solves; on `torus2` that made 3% of the samples ties.) A crossing
     /// of the hit's own solid at exactly `hit.t` (two faces of one cuboid at its edge,
     /// two triangles of one mesh at their shared edge) is the same crossing here,
     /// where the original lists each face: such a tie is not seen. It takes a ray
@@ -487,13 +491,15 @@ impl Aggregate {
             Route::All => usize::MAX,
             Route::Skip(i) => i,
             // Only this solid can be met before the ray leaves it.
-            Route::Only(i) => return i == own && self.solid(i).any_hit(ray, hit.t, hi, scratch),
+            Route::Only(i) => {
+                return i == own && crossings_between(self.solid(i), ray, lo, hi, scratch) >= 2;
+            }
         };
         let mut crosses = |i: usize, solid: &Solid| {
             if i == skip {
                 false
             } else if i == own {
-                solid.any_hit(ray, hit.t, hi, scratch)
+                crossings_between(solid, ray, lo, hi, scratch) >= 2
             } else {
                 solid.any_hit(ray, lo, hi, scratch)
             }
@@ -644,10 +650,20 @@ impl Aggregate {
     }
 }
 
+/// The number of crossings of `solid` by `ray` with `lo < t < hi`, from one list
+/// ([`Solid::append_hits`]); `scratch` is left as it was.
+fn crossings_between(solid: &Solid, ray: &Ray, lo: f64, hi: f64, scratch: &mut Vec<Hit>) -> usize {
+    let start = scratch.len();
+    solid.append_hits(ray, lo, hi, scratch);
+    let n = scratch.len() - start;
+    scratch.truncate(start);
+    n
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::{Plane, Transform};
+    use crate::{Plane, SetOp, Transform};
 
     fn ball(x: f64, tag: u32) -> Solid {
         Solid::leaf(
@@ -815,5 +831,104 @@ mod tests {
             let shadow = tree.any_hit(&ray, 0.0, f64::INFINITY, &mut scratch);
             assert_eq!(shadow, scan.is_some());
         }
+    }
+
+    /// The tie test of the original's image formation: a ray that meets a single
+    /// solid's surface once, away from its silhouette, is never a tie, however its
+    /// crossing is solved (a torus root solved twice differs by more than the
+    /// window); a ray that grazes a sphere meets it twice at one distance, and two
+    /// solids sharing a face meet the ray there together.
+    #[test]
+    fn ties_are_coincident_crossings_not_the_hit_solved_twice() {
+        let torus = Solid::csg(
+            SetOp::Union,
+            Solid::leaf(
+                Shape::Torus(crate::Torus {
+                    major: 3.0,
+                    minor: 1.0,
+                }),
+                0,
+            )
+            .transformed(Transform::translate(DVec3::new(1.5, 0.0, 0.0))),
+            Solid::leaf(
+                Shape::Torus(crate::Torus {
+                    major: 3.0,
+                    minor: 1.0,
+                }),
+                0,
+            )
+            .transformed(Transform::rotate_about(DVec3::ZERO, DVec3::X, -90.0).unwrap())
+            .transformed(Transform::translate(DVec3::new(-1.5, 0.0, 0.0))),
+        )
+        .transformed(Transform::rotate_about(DVec3::ZERO, DVec3::X, -45.0).unwrap())
+        .transformed(Transform::translate(DVec3::new(0.0, 0.0, -50.0)));
+        let scene = Aggregate::new(vec![torus]);
+        let mut scratch = Vec::new();
+        let mut hits = 0;
+        for j in 0..60 {
+            for i in 0..60 {
+                let dir = DVec3::new(
+                    (f64::from(i) - 30.0) / 220.0,
+                    (f64::from(j) - 30.0) / 220.0,
+                    -1.0,
+                );
+                let ray = Ray::new(DVec3::ZERO, dir);
+                let Some(hit) = scene.closest_hit(&ray, 0.0, f64::INFINITY, &mut scratch) else {
+                    continue;
+                };
+                // Off the silhouette: the ray enters the surface steeply.
+                if hit.normal.dot(dir.normalize()).abs() < 0.05 {
+                    continue;
+                }
+                hits += 1;
+                assert!(
+                    !scene.is_tie(&ray, Departure::ANYWHERE, &hit, 1e-6, &mut scratch),
+                    "ray {i}, {j} at t = {}",
+                    hit.t
+                );
+            }
+        }
+        assert!(hits > 1000, "{hits}");
+
+        // A ray tangent to a ball: both crossings at t = 10.
+        let ball = Aggregate::new(vec![Solid::leaf(
+            Shape::Sphere(Sphere::new(DVec3::new(1.0, 0.0, -10.0), 1.0)),
+            0,
+        )]);
+        let ray = Ray::new(DVec3::ZERO, DVec3::NEG_Z);
+        let hit = ball
+            .closest_hit(&ray, 0.0, f64::INFINITY, &mut scratch)
+            .unwrap();
+        assert!(ball.is_tie(&ray, Departure::ANYWHERE, &hit, 1e-6, &mut scratch));
+
+        // Two boxes sharing the face z = -10 over |x|, |y| <= 1, and beside it not.
+        let boxes = Aggregate::new(vec![
+            Solid::leaf(
+                Shape::Cuboid(crate::Cuboid::from_corners(
+                    DVec3::new(-3.0, -3.0, -12.0),
+                    DVec3::new(3.0, 3.0, -10.0),
+                )),
+                0,
+            ),
+            Solid::leaf(
+                Shape::Cuboid(crate::Cuboid::from_corners(
+                    DVec3::new(-1.0, -1.0, -11.0),
+                    DVec3::new(1.0, 1.0, -10.0),
+                )),
+                1,
+            ),
+        ]);
+        for (x, tie) in [(0.05, true), (0.2, false)] {
+            let ray = Ray::new(DVec3::ZERO, DVec3::new(x, 0.0, -1.0));
+            let hit = boxes
+                .closest_hit(&ray, 0.0, f64::INFINITY, &mut scratch)
+                .unwrap();
+            assert_eq!(
+                boxes.is_tie(&ray, Departure::ANYWHERE, &hit, 1e-6, &mut scratch),
+                tie,
+                "x = {x}"
+            );
+        }
+        assert!(scratch.is_empty());
     }
 }
