@@ -435,13 +435,7 @@ impl Aggregate {
                 _ => crosses(i, s),
             }),
         };
-        let offset = self.bounded.len();
-        bounded
-            || self
-                .unbounded
-                .iter()
-                .enumerate()
-                .any(|(i, s)| crosses(offset + i, s))
+        bounded || self.any_unbounded(&mut crosses)
     }
 
     /// True if `hit`, the closest hit of `ray` (from `from`, as
@@ -508,13 +502,17 @@ impl Aggregate {
             Some(bvh) => bvh.any_hit(ray, lo, hi, |i| crosses(i, &self.bounded[i])),
             None => self.bounded.iter().enumerate().any(|(i, s)| crosses(i, s)),
         };
+        bounded || self.any_unbounded(&mut crosses)
+    }
+
+    /// True if `crosses(i, solid)` holds for an unbounded solid (numbered after the
+    /// bounded ones, as [`Hit::solid`] numbers them).
+    fn any_unbounded(&self, crosses: &mut impl FnMut(usize, &Solid) -> bool) -> bool {
         let offset = self.bounded.len();
-        bounded
-            || self
-                .unbounded
-                .iter()
-                .enumerate()
-                .any(|(i, s)| crosses(offset + i, s))
+        self.unbounded
+            .iter()
+            .enumerate()
+            .any(|(i, s)| crosses(offset + i, s))
     }
 
     /// The normal to shade `hit` with: the vertex normal interpolated at the hit
