@@ -3,6 +3,8 @@
 //! Only the standard library: xtask must build in seconds on a fresh clone. It drives
 //! `cargo` and the release `rt` binary as subprocesses.
 
+mod embree;
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode};
 use std::time::{Duration, Instant};
@@ -38,6 +40,14 @@ Commands:
       (crates/rt-scene/examples/mesh_bench.rs) once per model, each in its own
       process: import and BVH build time, Mrays/s of camera and incoherent rays at
       1 and 2 threads beside obvhs's bare traversal, peak memory per triangle.
+  bench-embree [--runs N] [--models dragon,bunny]
+      rt's closest-hit rays beside Embree 3's (Debian's libembree-dev, with our C++
+      driver xtask/embree/driver.cpp built by g++ -O3 -march=native; installed with
+      apt-get when missing, which takes root): the camera and incoherent ray sets
+      of the full dragon and glmark2's bunny, the same f32 rays and triangles in
+      both, at 1 and 2 threads, N (default 3) interleaved runs. Prints Mrays/s,
+      rt/Embree per run (rtcIntersect1 and rtcIntersect8), build times, bytes held
+      a triangle, and hit/miss agreement ray by ray.
   bless
       Re-run the tests accepting every changed insta snapshot (INSTA_UPDATE=always),
       then list the snapshot files that changed, for review.
@@ -52,6 +62,7 @@ fn main() -> ExitCode {
         Some("bless") => bless(),
         Some("fetch-models") => fetch_models(),
         Some("bench-meshes") => bench_meshes(),
+        Some("bench-embree") => bench_embree(&args[1..]),
         Some("gallery") => gallery(),
         Some("help" | "--help" | "-h") | None => {
             println!("{HELP}");
@@ -453,6 +464,35 @@ fn bench_meshes() -> Result<(), String> {
         status(Command::new(&exe).arg(root().join("models").join(file)))?;
     }
     Ok(())
+}
+
+fn bench_embree(args: &[String]) -> Result<(), String> {
+    let runs: usize = flag_value(args, "--runs")
+        .map(|n| n.parse().map_err(|e| format!("--runs: {e}")))
+        .transpose()?
+        .unwrap_or(3);
+    let chosen = flag_value(args, "--models").unwrap_or("dragon,bunny");
+    let mut models = Vec::new();
+    for name in chosen.split(',') {
+        match name {
+            "dragon" => {
+                fetch_models()?;
+                models.push(("dragon", root().join("models").join(DRAGON_FILES[0].0)));
+            }
+            "bunny" => models.push(("bunny", embree::glmark2_bunny())),
+            other => return Err(format!("--models: unknown model `{other}` (dragon, bunny)")),
+        }
+    }
+    status(cargo().args([
+        "build",
+        "--release",
+        "--quiet",
+        "-p",
+        "rt-scene",
+        "--example",
+        "embree_rays",
+    ]))?;
+    embree::bench_embree(&root(), &models, runs.max(1))
 }
 
 /// The first `key = N` integer in a scene file's text (the `[image]` table comes

@@ -32,57 +32,14 @@ use rayon::prelude::*;
 use rt_geom::Mesh;
 use rt_geom::mesh::BvhKind;
 use rt_geom::mesh::triangle::WatertightRay;
-use rt_math::{DVec3, Ray};
+use rt_math::Ray;
 use rt_scene::{ImportOptions, load_mesh};
 use std::path::Path;
 use std::time::{Duration, Instant};
 
-/// A small, fast, seeded generator (SplitMix64), so the ray sets are the same on
-/// every run.
-struct SplitMix(u64);
-
-impl SplitMix {
-    fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
-
-fn camera_rays(c: DVec3, r: f64) -> Vec<Ray> {
-    let (w, h) = (1024u32, 1024u32);
-    let eye = c + DVec3::new(0.35, 0.25, 1.0).normalize() * 0.75 * r / 20f64.to_radians().sin();
-    let forward = (c - eye).normalize();
-    let right = forward.cross(DVec3::Y).normalize();
-    let up = right.cross(forward);
-    let half = 20f64.to_radians().tan();
-    let mut rays = Vec::with_capacity((w * h) as usize);
-    for y in 0..h {
-        for x in 0..w {
-            let u = (2.0 * (f64::from(x) + 0.5) / f64::from(w) - 1.0) * half;
-            let v = (1.0 - 2.0 * (f64::from(y) + 0.5) / f64::from(h)) * half;
-            rays.push(Ray::new(eye, (forward + u * right + v * up).normalize()));
-        }
-    }
-    rays
-}
-
-fn incoherent_rays(lo: DVec3, hi: DVec3, c: DVec3, r: f64) -> Vec<Ray> {
-    let mut rng = SplitMix(0x005e_ed0f_2026);
-    (0..1 << 20)
-        .map(|_| {
-            // Uniform on the sphere (Archimedes: z uniform, angle uniform).
-            let z = 2.0 * rng.next() - 1.0;
-            let phi = std::f64::consts::TAU * rng.next();
-            let s = (1.0 - z * z).sqrt();
-            let origin = c + 1.5 * r * DVec3::new(s * phi.cos(), s * phi.sin(), z);
-            let target = lo + (hi - lo) * DVec3::new(rng.next(), rng.next(), rng.next());
-            Ray::new(origin, (target - origin).normalize())
-        })
-        .collect()
-}
+#[path = "common/rays.rs"]
+mod rays;
+use rays::{camera_rays, incoherent_rays};
 
 /// A traversal under test: traces one ray, returns whether it hit.
 type Trace<'a> = &'a (dyn Fn(&Ray) -> bool + Sync);

@@ -1,0 +1,263 @@
+//! `cargo xtask bench-embree`: rt's mesh rays beside Embree's, the same rays through
+//! the same triangles in one run (rt: `crates/rt-scene/examples/embree_rays.rs`;
+//! Embree: our C++ driver `xtask/embree/driver.cpp`, built here with g++ against
+//! Debian's `libembree-dev`). The ray sets are those of `../shared/bench-rays.md`.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+/// Debian's packages the comparison needs: Embree's headers and library, g++, and
+/// the bunny of glmark2's data.
+const PACKAGES: [&str; 3] = ["libembree-dev", "g++", "glmark2-data"];
+const EMBREE_HEADER: &str = "/usr/include/embree3/rtcore.h";
+const GLMARK2_BUNNY: &str = "/usr/share/glmark2/models/bunny.obj";
+
+/// One line of a tracer's output: `set NAME threads T mrays M hits H build_s B
+/// bytes_per_tri P`.
+#[derive(Clone, Debug)]
+struct Figure {
+    set: String,
+    threads: u32,
+    mrays: f64,
+    hits: u64,
+    build_s: f64,
+    bytes_per_tri: f64,
+}
+
+fn parse(stdout: &str) -> Result<Vec<Figure>, String> {
+    stdout
+        .lines()
+        .filter(|l| l.starts_with("set "))
+        .map(|line| {
+            let w: Vec<&str> = line.split_whitespace().collect();
+            let field = |key: &str| -> Result<&str, String> {
+                w.iter()
+                    .position(|x| *x == key)
+                    .and_then(|i| w.get(i + 1).copied())
+                    .ok_or_else(|| format!("no `{key}` in `{line}`"))
+            };
+            let num = |key: &str| -> Result<f64, String> {
+                field(key)?
+                    .parse()
+                    .map_err(|e| format!("`{key}` in `{line}`: {e}"))
+            };
+            Ok(Figure {
+                set: field("set")?.to_string(),
+                threads: num("threads")? as u32,
+                mrays: num("mrays")?,
+                hits: num("hits")? as u64,
+                build_s: num("build_s")?,
+                bytes_per_tri: num("bytes_per_tri")?,
+            })
+        })
+        .collect()
+}
+
+fn run(cmd: &mut Command) -> Result<String, String> {
+    let out = cmd
+        .output()
+        .map_err(|e| format!("cannot run {cmd:?}: {e}"))?;
+    if !out.status.success() {
+        return Err(format!(
+            "{cmd:?} failed ({}):\n{}",
+            out.status,
+            String::from_utf8_lossy(&out.stderr)
+        ));
+    }
+    Ok(String::from_utf8_lossy(&out.stdout).into_owned())
+}
+
+fn is_root() -> bool {
+    run(Command::new("id").arg("-u")).is_ok_and(|s| s.trim() == "0")
+}
+
+/// Installs the Debian packages if the files they bring are missing; says so, and
+/// stops with the reason where that cannot be done (no root, no apt).
+fn ensure_packages() -> Result<(), String> {
+    let have_gxx = run(Command::new("g++").arg("--version")).is_ok();
+    if Path::new(EMBREE_HEADER).exists() && Path::new(GLMARK2_BUNNY).exists() && have_gxx {
+        return Ok(());
+    }
+    let apt = Path::new("/usr/bin/apt-get").exists();
+    if !apt || !is_root() {
+        return Err(format!(
+            "bench-embree needs Debian's {} (Embree 3, g++, glmark2's bunny); installing \
+             them takes root and apt-get, and {}",
+            PACKAGES.join(", "),
+            if apt {
+                "this is not root"
+            } else {
+                "there is no apt-get here"
+            }
+        ));
+    }
+    eprintln!(
+        "bench-embree: installing {} with apt-get",
+        PACKAGES.join(" ")
+    );
+    let status = Command::new("apt-get")
+        .args(["install", "-y", "-q"])
+        .args(PACKAGES)
+        .env("DEBIAN_FRONTEND", "noninteractive")
+        .status()
+        .map_err(|e| format!("cannot run apt-get: {e}"))?;
+    if status.success() {
+        Ok(())
+    } else {
+        Err(format!(
+            "apt-get install {} failed ({status})",
+            PACKAGES.join(" ")
+        ))
+    }
+}
+
+/// The hit distances a tracer wrote (`f32`, infinity for a miss).
+fn read_t(path: &Path) -> Result<Vec<f32>, String> {
+    let bytes = std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    Ok(bytes
+        .chunks_exact(4)
+        .map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]]))
+        .collect())
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+/// Runs the comparison. `models` are (name, mesh file); `runs` repetitions, each
+/// running both tracers at 1 and 2 threads, taking turns to go first.
+pub(crate) fn bench_embree(
+    root: &Path,
+    models: &[(&str, PathBuf)],
+    runs: usize,
+) -> Result<(), String> {
+    ensure_packages()?;
+    let work = root.join("target/embree");
+    std::fs::create_dir_all(&work).map_err(|e| format!("{}: {e}", work.display()))?;
+    let driver = work.join("driver");
+    run(Command::new("g++")
+        .args(["-O3", "-march=native", "-std=c++17"])
+        .arg(root.join("xtask/embree/driver.cpp"))
+        .arg("-o")
+        .arg(&driver)
+        .args(["-lembree3", "-lpthread"]))?;
+    let ours = root.join("target/release/examples/embree_rays");
+    let embree_version =
+        run(Command::new("dpkg-query").args(["-W", "-f=${Version}", "libembree-dev"]))
+            .unwrap_or_else(|_| "?".into());
+    println!(
+        "closest hit, Mrays/s (median of {runs} interleaved runs, each the median of 5 passes); \
+         Embree {embree_version} rtcIntersect1 and rtcIntersect8, medium build quality, -O3 -march=native"
+    );
+    println!(
+        "{:<24} {:>3} {:>8} {:>8} {:>8} {:>15} {:>10}",
+        "case", "thr", "rt", "Embree", "Embree8", "rt/Embree", "rt/Embree8"
+    );
+    let mut builds = Vec::new();
+    for (name, model) in models {
+        let dir = work.join(name);
+        std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+        run(Command::new(&ours).arg(model).arg(&dir).arg("export"))?;
+        // (set, threads) -> per-run figures of rt, Embree, Embree's packets.
+        let mut figures: BTreeMap<(String, u32), [Vec<Figure>; 3]> = BTreeMap::new();
+        for r in 0..runs {
+            for threads in [1u32, 2] {
+                let t = threads.to_string();
+                let mut rt_cmd = Command::new(&ours);
+                rt_cmd.arg(model).arg(&dir).args(["trace", &t]);
+                let mut e1 = Command::new(&driver);
+                e1.arg(&dir).arg(&t);
+                let mut e8 = Command::new(&driver);
+                e8.arg(&dir).arg(&t).arg("packets");
+                let mut order: Vec<(usize, &mut Command)> =
+                    vec![(0, &mut rt_cmd), (1, &mut e1), (2, &mut e8)];
+                if r % 2 == 1 {
+                    order.reverse();
+                }
+                for (k, cmd) in order {
+                    for f in parse(&run(cmd)?)? {
+                        figures.entry((f.set.clone(), f.threads)).or_default()[k].push(f);
+                    }
+                }
+            }
+        }
+        for ((set, threads), [rt, e1, e8]) in &figures {
+            let m = |v: &[Figure]| median(v.iter().map(|f| f.mrays).collect());
+            let ratios = |theirs: &[Figure]| {
+                let r: Vec<f64> = rt
+                    .iter()
+                    .zip(theirs)
+                    .map(|(a, b)| a.mrays / b.mrays)
+                    .collect();
+                let lo = r.iter().copied().fold(f64::INFINITY, f64::min);
+                let hi = r.iter().copied().fold(0.0, f64::max);
+                format!("{lo:.2}-{hi:.2}")
+            };
+            println!(
+                "{:<24} {:>3} {:>8.2} {:>8.2} {:>8.2} {:>15} {:>10}",
+                format!("{name} {set}"),
+                threads,
+                m(rt),
+                m(e1),
+                m(e8),
+                ratios(e1),
+                ratios(e8)
+            );
+            if rt[0].hits != e1[0].hits {
+                println!(
+                    "  hits differ: rt {} against Embree {}",
+                    rt[0].hits, e1[0].hits
+                );
+            }
+        }
+        // Agreement ray by ray, from the last run's files.
+        for set in ["camera", "incoherent"] {
+            let a = read_t(&dir.join(format!("rt-{set}.t")))?;
+            let b = read_t(&dir.join(format!("embree-{set}.t")))?;
+            let c = read_t(&dir.join(format!("embree-{set}-8.t")))?;
+            let disagree = a
+                .iter()
+                .zip(&b)
+                .filter(|(x, y)| x.is_finite() != y.is_finite())
+                .count();
+            let packets = b
+                .iter()
+                .zip(&c)
+                .filter(|(x, y)| x.is_finite() != y.is_finite())
+                .count();
+            let farther = a
+                .iter()
+                .zip(&b)
+                .filter(|(x, y)| x.is_finite() && y.is_finite() && **y > **x * (1.0 + 1e-4))
+                .count();
+            println!(
+                "  {name} {set}: {} rays, hit/miss differ on {disagree} (Embree's packets against its single rays: {packets}); Embree farther than rt by > 1e-4 on {farther}",
+                a.len()
+            );
+        }
+        for threads in [1u32, 2] {
+            let key = ("camera".to_string(), threads);
+            if let Some([rt, e1, _]) = figures.get(&key) {
+                let b = |v: &[Figure]| median(v.iter().map(|f| f.build_s).collect());
+                builds.push(format!(
+                    "{name} at {threads} thread(s): build rt {:.3} s, Embree {:.3} s; held bytes a triangle rt {:.1}, Embree {:.1}",
+                    b(rt),
+                    b(e1),
+                    rt[0].bytes_per_tri,
+                    e1[0].bytes_per_tri
+                ));
+            }
+        }
+    }
+    for line in builds {
+        println!("{line}");
+    }
+    Ok(())
+}
+
+/// The bunny the comparison uses besides the dragon.
+pub(crate) fn glmark2_bunny() -> PathBuf {
+    PathBuf::from(GLMARK2_BUNNY)
+}
