@@ -326,7 +326,7 @@ impl Aggregate {
         let mut best: Option<Hit> = None;
         let mut t_far = t_max;
         if let Some(bvh) = &self.bvh {
-            bvh.closest_hit(ray, t_min, t_max, |i, t_limit| {
+            bvh.closest_hit(ray, t_min, t_max, |i: usize, t_limit: f64| {
                 if i == skip {
                     return None;
                 }

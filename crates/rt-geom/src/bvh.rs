@@ -120,10 +120,50 @@ struct Segment {
 
 impl Segment {
     /// A `τ` at or beyond the one of `t`, with margin.
-    #[inline]
+    #[inline(always)]
     fn tau_up(&self, t: f64) -> f32 {
         let tau = (t - self.t_start) * self.k + DELTA;
         f32_up(tau * (1.0 + 1e-6) + PAD)
+    }
+}
+
+/// What [`Bvh::closest_hit`] asks of the primitives (a trait for the reason
+/// `wide::PrimitiveTest` gives; closures implement it).
+pub(crate) trait ClosestTest {
+    /// Tests primitive `i` for a hit nearer than `t_far`: its `t` if it found one.
+    fn test(&mut self, i: usize, t_far: f64) -> Option<f64>;
+}
+
+impl<F: FnMut(usize, f64) -> Option<f64>> ClosestTest for F {
+    #[inline(always)]
+    fn test(&mut self, i: usize, t_far: f64) -> Option<f64> {
+        self(i, t_far)
+    }
+}
+
+/// A [`ClosestTest`] seen from the frame: keeps the best `t` and answers in `τ`.
+struct InFrame<'a, T> {
+    test: &'a mut T,
+    t_far: &'a mut f64,
+    segment: &'a Segment,
+}
+
+impl<T: ClosestTest> InFrame<'_, T> {
+    /// The new `τ` bound if primitive `i` is hit nearer (`None` also where the bound
+    /// would be infinite: no tighter than none).
+    #[inline(always)]
+    fn tau(&mut self, i: usize) -> Option<f32> {
+        let t = self.test.test(i, *self.t_far)?;
+        *self.t_far = t;
+        let tau = self.segment.tau_up(t);
+        (tau != f32::INFINITY).then_some(tau)
+    }
+}
+
+impl<T: ClosestTest> crate::wide::PrimitiveTest for InFrame<'_, T> {
+    #[inline(always)]
+    fn test(&mut self, i: usize) -> Option<f32> {
+        self.tau(i)
     }
 }
 
@@ -138,6 +178,7 @@ fn f32_down(x: f64) -> f32 {
 }
 
 /// The smallest `f32` at or above `x`.
+#[inline(always)]
 pub(crate) fn f32_up(x: f64) -> f32 {
     let f = x as f32;
     if f64::from(f) < x {
@@ -264,6 +305,7 @@ impl Bvh {
 
     /// The ray clipped to the padded box and mapped to the frame, or `None` if it
     /// misses the box within `(t_min, t_max)`. `Err(())` asks for brute force.
+    #[inline(always)]
     fn segment(&self, ray: &Ray, t_min: f64, t_max: f64) -> Result<Option<Segment>, ()> {
         // Slabs by the inverse direction: a zero component gives infinite slab
         // distances, and a NaN (origin exactly on a plane of the padded box, which no
@@ -309,39 +351,42 @@ impl Bvh {
     /// Closest-hit traversal. `test(i, t_far)` tests primitive `i` for a hit with
     /// `t_min < t < t_far` and returns its `t`; `t_far` shrinks to each hit found, so
     /// the last primitive that returned `Some` holds the closest hit.
-    #[inline]
+    #[inline(always)]
     pub(crate) fn closest_hit(
         &self,
         ray: &Ray,
         t_min: f64,
         t_max: f64,
-        mut test: impl FnMut(usize, f64) -> Option<f64>,
+        mut test: impl ClosestTest,
     ) {
         let mut t_far = t_max;
         match self.segment(ray, t_min, t_max) {
             Ok(None) => {}
-            Ok(Some(segment)) => {
-                let mut visit = |i: usize| match test(i, t_far) {
-                    Some(t) => {
-                        t_far = t;
-                        segment.tau_up(t)
-                    }
-                    None => f32::INFINITY,
-                };
-                match &self.tree {
-                    Tree::Cw(t) => crate::wide::closest_hit(t, &segment.ray, |i| {
-                        let tau = visit(i);
-                        (tau != f32::INFINITY).then_some(tau)
-                    }),
-                    Tree::Bin(t) => {
-                        let mut hit = RayHit::none();
-                        t.ray_traverse(segment.ray, &mut hit, |_, i| visit(i));
-                    }
-                };
-            }
+            Ok(Some(segment)) => match &self.tree {
+                Tree::Cw(t) => crate::wide::closest_hit(
+                    t,
+                    &segment.ray,
+                    InFrame {
+                        test: &mut test,
+                        t_far: &mut t_far,
+                        segment: &segment,
+                    },
+                ),
+                Tree::Bin(t) => {
+                    let mut hit = RayHit::none();
+                    let mut frame = InFrame {
+                        test: &mut test,
+                        t_far: &mut t_far,
+                        segment: &segment,
+                    };
+                    t.ray_traverse(segment.ray, &mut hit, |_, i| {
+                        frame.tau(i).unwrap_or(f32::INFINITY)
+                    });
+                }
+            },
             Err(()) => {
                 for i in 0..self.primitive_count {
-                    if let Some(t) = test(i, t_far) {
+                    if let Some(t) = test.test(i, t_far) {
                         t_far = t;
                     }
                 }
@@ -350,7 +395,7 @@ impl Bvh {
     }
 
     /// Any-hit traversal (shadow rays): stops at the first primitive `test` accepts.
-    #[inline]
+    #[inline(always)]
     pub(crate) fn any_hit(
         &self,
         ray: &Ray,

@@ -15,7 +15,9 @@
 //!   [`Hit::local_normal`]), which is where textures are painted.
 //! - Hit-finding is two-stage where it pays: a cheap test returns `t`, the normal is
 //!   computed only for a hit that beats the best so far (pbrt-v4's design).
-#![forbid(unsafe_code)]
+// `unsafe` is denied everywhere but in `dispatch.rs`, which calls the traversal
+// compiled for the CPU's instruction set once it has checked that the CPU has it.
+#![deny(unsafe_code)]
 
 pub mod aabb;
 pub mod aggregate;
@@ -24,6 +26,7 @@ pub mod cone;
 pub mod csg;
 pub mod cuboid;
 pub mod cylinder;
+mod dispatch;
 pub mod hit;
 pub mod mesh;
 pub mod plane;

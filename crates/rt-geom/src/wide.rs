@@ -51,6 +51,7 @@ struct SlabRay {
 }
 
 impl SlabRay {
+    #[inline(always)]
     fn new(ray: &Ray32) -> Self {
         // obvhs's `Ray::new` has inverted the direction already, by `safe_inverse`.
         let d = ray.direction;
@@ -139,10 +140,27 @@ fn leaf_range(code: u32) -> std::ops::Range<usize> {
     first..first + (code & 3) as usize
 }
 
-/// Closest-hit traversal: `test(i)` tests primitive `i` and returns the new `tmax`
-/// (`f32` in the frame) if it found a nearer hit, `None` otherwise.
-#[inline]
-pub(crate) fn closest_hit(bvh: &CwBvh, ray: &Ray32, mut test: impl FnMut(usize) -> Option<f32>) {
+/// What a closest-hit traversal asks of the primitives: a trait rather than a closure,
+/// so that the test of a primitive can be `#[inline(always)]` into the traversal (a
+/// closure's body cannot be marked so, and the compiler left the triangle test out of
+/// line, where it missed the traversal's run-time instruction set: `dispatch.rs`).
+pub(crate) trait PrimitiveTest {
+    /// Tests primitive `i`: the new `tmax` (`f32` in the frame) if it found a nearer
+    /// hit, `None` otherwise.
+    fn test(&mut self, i: usize) -> Option<f32>;
+}
+
+impl<F: FnMut(usize) -> Option<f32>> PrimitiveTest for F {
+    #[inline(always)]
+    fn test(&mut self, i: usize) -> Option<f32> {
+        self(i)
+    }
+}
+
+/// Closest-hit traversal: `test` tests each primitive whose box the ray reaches
+/// before the best hit so far.
+#[inline(always)]
+pub(crate) fn closest_hit(bvh: &CwBvh, ray: &Ray32, mut test: impl PrimitiveTest) {
     if !bvh.nodes.is_empty() {
         let mut t_max = ray.tmax;
         closest_from(bvh, &SlabRay::new(ray), 0, &mut t_max, &mut test);
@@ -153,13 +171,28 @@ pub(crate) fn closest_hit(bvh: &CwBvh, ray: &Ray32, mut test: impl FnMut(usize) 
 /// would overflow it continues below the current node in a nested call.
 const STACK: usize = 32;
 
+/// [`closest_from`] called for a subtree the stack cannot hold: a call of its own,
+/// so that the traversal itself is inlined into its callers (and compiled with their
+/// target features, see `dispatch.rs`) while the rare deep case recurses here.
+#[inline(never)]
+fn closest_nested(
+    bvh: &CwBvh,
+    slab: &SlabRay,
+    root: u32,
+    t_max: &mut f32,
+    test: &mut impl PrimitiveTest,
+) {
+    closest_from(bvh, slab, root, t_max, test);
+}
+
 /// [`closest_hit`] below node `root`, with the current `t_max`.
+#[inline(always)]
 fn closest_from(
     bvh: &CwBvh,
     slab: &SlabRay,
     root: u32,
     t_max: &mut f32,
-    test: &mut impl FnMut(usize) -> Option<f32>,
+    test: &mut impl PrimitiveTest,
 ) {
     let mut stack = [Entry::default(); STACK];
     let mut top = 0usize;
@@ -168,12 +201,12 @@ fn closest_from(
         if current.t <= *t_max {
             if current.code & LEAF != 0 {
                 for i in leaf_range(current.code) {
-                    if let Some(t) = test(i) {
+                    if let Some(t) = test.test(i) {
                         *t_max = t;
                     }
                 }
             } else if top + 8 > STACK {
-                closest_from(bvh, slab, current.code, t_max, test);
+                closest_nested(bvh, slab, current.code, t_max, test);
             } else {
                 let node = &bvh.nodes[current.code as usize];
                 let (entries, mut mask) = child_entries(node, slab, *t_max);
@@ -207,12 +240,25 @@ fn closest_from(
 
 /// Visits every primitive in a leaf whose box the ray crosses within `[0, tmax]`, in
 /// no particular order, until `visit` returns true; returns whether it did.
-#[inline]
+#[inline(always)]
 pub(crate) fn any_leaf(bvh: &CwBvh, ray: &Ray32, mut visit: impl FnMut(usize) -> bool) -> bool {
     !bvh.nodes.is_empty() && any_from(bvh, &SlabRay::new(ray), ray.tmax, 0, &mut visit)
 }
 
+/// [`any_from`] for a subtree the stack cannot hold (see [`closest_nested`]).
+#[inline(never)]
+fn any_nested(
+    bvh: &CwBvh,
+    slab: &SlabRay,
+    t_max: f32,
+    root: u32,
+    visit: &mut impl FnMut(usize) -> bool,
+) -> bool {
+    any_from(bvh, slab, t_max, root, visit)
+}
+
 /// [`any_leaf`] below node `root`.
+#[inline(always)]
 fn any_from(
     bvh: &CwBvh,
     slab: &SlabRay,
@@ -231,7 +277,7 @@ fn any_from(
                 }
             }
         } else if top + 8 > STACK {
-            if any_from(bvh, slab, t_max, current, visit) {
+            if any_nested(bvh, slab, t_max, current, visit) {
                 return true;
             }
         } else {

@@ -70,6 +70,29 @@ pub struct TriangleHit {
     pub entering: bool,
 }
 
+/// The triangle test of a closest-hit query, kept by the BVH's traversal (a type
+/// of its own so that it is inlined there: see `bvh::ClosestTest`).
+struct Nearest<F> {
+    test: WatertightRay,
+    corners: F,
+    t_min: f64,
+    best: Option<TriangleHit>,
+}
+
+impl<F: Fn(usize) -> [DVec3; 3]> crate::bvh::ClosestTest for &mut Nearest<F> {
+    #[inline(always)]
+    fn test(&mut self, i: usize, t_far: f64) -> Option<f64> {
+        let [a, b, c] = (self.corners)(i);
+        let crossing = self.test.intersect(a, b, c, self.t_min, t_far)?;
+        self.best = Some(TriangleHit {
+            triangle: i,
+            t: crossing.t,
+            entering: crossing.entering,
+        });
+        Some(crossing.t)
+    }
+}
+
 /// A triangle mesh with its BVH. See the module docs.
 pub struct Mesh {
     points: Vec<DVec3>,
@@ -280,8 +303,23 @@ impl Mesh {
     }
 
     /// The first stage of [`Mesh::closest_hit`]: which triangle is hit nearest, and
-    /// where, without the surface record.
+    /// where, without the surface record. On an x86-64 CPU with AVX2 the traversal
+    /// runs in a copy compiled for it, chosen at run time (`dispatch.rs`): the same
+    /// answers, bit for bit.
+    #[inline]
     pub fn closest_triangle(&self, ray: &Ray, t_min: f64, t_max: f64) -> Option<TriangleHit> {
+        crate::dispatch::closest_triangle(self, ray, t_min, t_max)
+    }
+
+    /// [`Mesh::closest_triangle`] in the build's baseline instruction set (or, inlined
+    /// into `dispatch.rs`, in the one the CPU was found to have).
+    #[inline(always)]
+    pub(crate) fn closest_triangle_here(
+        &self,
+        ray: &Ray,
+        t_min: f64,
+        t_max: f64,
+    ) -> Option<TriangleHit> {
         if let Some(convex) = &self.convex {
             let span = convex.span_with_faces(ray)?;
             let (t, entering) = nearest_of_pair((span.enter, span.leave), |t| *t, t_min, t_max)?;
@@ -313,19 +351,14 @@ impl Mesh {
         t_max: f64,
         corners: impl Fn(usize) -> [DVec3; 3],
     ) -> Option<TriangleHit> {
-        let test = WatertightRay::new(ray);
-        let mut best = None;
-        self.bvh.closest_hit(ray, t_min, t_max, |i, t_far| {
-            let [a, b, c] = corners(i);
-            let crossing = test.intersect(a, b, c, t_min, t_far)?;
-            best = Some(TriangleHit {
-                triangle: i,
-                t: crossing.t,
-                entering: crossing.entering,
-            });
-            Some(crossing.t)
-        });
-        best
+        let mut nearest = Nearest {
+            test: WatertightRay::new(ray),
+            corners,
+            t_min,
+            best: None,
+        };
+        self.bvh.closest_hit(ray, t_min, t_max, &mut nearest);
+        nearest.best
     }
 
     /// The full hit record of a triangle hit (the second stage).
@@ -349,8 +382,17 @@ impl Mesh {
     }
 
     /// True if any triangle crosses the ray with `t_min < t < t_max` (shadow rays:
-    /// stops at the first one found, in no particular order).
+    /// stops at the first one found, in no particular order). Dispatched as
+    /// [`Mesh::closest_triangle`] is.
+    #[inline]
     pub fn any_hit(&self, ray: &Ray, t_min: f64, t_max: f64) -> bool {
+        crate::dispatch::any_hit(self, ray, t_min, t_max)
+    }
+
+    /// [`Mesh::any_hit`] in the build's baseline instruction set (see
+    /// [`Mesh::closest_triangle_here`]).
+    #[inline(always)]
+    pub(crate) fn any_hit_here(&self, ray: &Ray, t_min: f64, t_max: f64) -> bool {
         if let Some(convex) = &self.convex {
             return convex
                 .span(ray)

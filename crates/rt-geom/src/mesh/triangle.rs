@@ -56,7 +56,7 @@ pub struct TriangleCrossing {
 
 impl WatertightRay {
     /// The sheared frame of `ray`. `ray.dir` must be non-zero and finite.
-    #[inline]
+    #[inline(always)]
     pub fn new(ray: &Ray) -> Self {
         let d = ray.dir;
         let a = d.abs();
