@@ -132,6 +132,10 @@ impl Segment {
 pub(crate) trait ClosestTest {
     /// Tests primitive `i` for a hit nearer than `t_far`: its `t` if it found one.
     fn test(&mut self, i: usize, t_far: f64) -> Option<f64>;
+
+    /// Primitive `i` will soon be tested: a chance to prefetch its data.
+    #[inline(always)]
+    fn prefetch(&self, _i: usize) {}
 }
 
 impl<F: FnMut(usize, f64) -> Option<f64>> ClosestTest for F {
@@ -164,6 +168,11 @@ impl<T: ClosestTest> crate::wide::PrimitiveTest for InFrame<'_, T> {
     #[inline(always)]
     fn test(&mut self, i: usize) -> Option<f32> {
         self.tau(i)
+    }
+
+    #[inline(always)]
+    fn prefetch(&self, i: usize) {
+        self.test.prefetch(i);
     }
 }
 

@@ -17,6 +17,13 @@
 //! compiled with those features: the CPU might lack them. Each call here is behind a
 //! check of the CPU's features ([`has_v3`], std's cached CPUID probe), which is the
 //! whole safety argument.
+//!
+//! [`prefetch`] is the other use: a hint that the traversal will soon read an address
+//! (the node or triangles of a child it has just put on its stack), so that the
+//! memory is on its way while it works on the nearer child. The instruction takes a
+//! pointer, hence `unsafe` in Rust, but reads nothing the program sees and cannot
+//! fault, whatever the address (Intel's SDM, `PREFETCHh`: "a hint ... does not
+//! affect program behavior").
 
 use crate::mesh::{Mesh, TriangleHit};
 use rt_math::Ray;
@@ -50,6 +57,23 @@ pub(crate) fn any_hit(mesh: &Mesh, ray: &Ray, t_min: f64, t_max: f64) -> bool {
         return unsafe { any_hit_v3(mesh, ray, t_min, t_max) };
     }
     mesh.any_hit_here(ray, t_min, t_max)
+}
+
+/// Asks the CPU to bring the cache line of `address` in (see the module docs); no
+/// effect but on timing. A no-op off x86-64.
+#[inline(always)]
+pub(crate) fn prefetch<T>(address: *const T) {
+    #[cfg(target_arch = "x86_64")]
+    // SAFETY: PREFETCHT0 is a hint: it dereferences nothing architecturally and
+    // cannot fault on any address (Intel SDM vol. 2, PREFETCHh), and SSE, which it
+    // needs, is in every x86-64 CPU.
+    #[allow(unsafe_code)]
+    unsafe {
+        use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
+        _mm_prefetch::<_MM_HINT_T0>(address.cast::<i8>());
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = address;
 }
 
 /// True if the CPU has every feature of the x86-64-v3 copies. std caches the CPUID
@@ -135,6 +159,20 @@ mod tests {
             rays.push(Ray::new(origin, target - origin));
         }
         rays
+    }
+
+    #[test]
+    fn a_prefetch_of_any_address_is_harmless() {
+        let v = [1u64, 2, 3];
+        for p in [
+            v.as_ptr(),
+            std::ptr::null(),
+            usize::MAX as *const u64,
+            v.as_ptr().wrapping_add(1 << 40),
+        ] {
+            prefetch(p);
+        }
+        assert_eq!(v, [1, 2, 3]);
     }
 
     #[test]

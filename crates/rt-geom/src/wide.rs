@@ -148,6 +148,10 @@ pub(crate) trait PrimitiveTest {
     /// Tests primitive `i`: the new `tmax` (`f32` in the frame) if it found a nearer
     /// hit, `None` otherwise.
     fn test(&mut self, i: usize) -> Option<f32>;
+
+    /// Primitive `i` will soon be tested: a chance to prefetch its data.
+    #[inline(always)]
+    fn prefetch(&self, _i: usize) {}
 }
 
 impl<F: FnMut(usize) -> Option<f32>> PrimitiveTest for F {
@@ -220,6 +224,14 @@ fn closest_from(
                         code: child_code(node, c),
                         t: entries[c],
                     };
+                    // Its memory is fetched while nearer children are worked on.
+                    if entry.code & LEAF == 0 {
+                        let at = bvh.nodes.as_ptr().wrapping_add(entry.code as usize);
+                        crate::dispatch::prefetch(at);
+                        crate::dispatch::prefetch(at.cast::<u8>().wrapping_add(64));
+                    } else {
+                        test.prefetch(leaf_range(entry.code).start);
+                    }
                     let mut j = top;
                     while j > base && stack[j - 1].t < entry.t {
                         stack[j] = stack[j - 1];

@@ -75,6 +75,8 @@ pub struct TriangleHit {
 struct Nearest<F> {
     test: WatertightRay,
     corners: F,
+    /// Where triangle 0's hot data starts, and the bytes a triangle.
+    hot: (*const u8, usize),
     t_min: f64,
     best: Option<TriangleHit>,
 }
@@ -90,6 +92,12 @@ impl<F: Fn(usize) -> [DVec3; 3]> crate::bvh::ClosestTest for &mut Nearest<F> {
             entering: crossing.entering,
         });
         Some(crossing.t)
+    }
+
+    #[inline(always)]
+    fn prefetch(&self, i: usize) {
+        let (base, size) = self.hot;
+        crate::dispatch::prefetch(base.wrapping_add(i * size));
     }
 }
 
@@ -351,9 +359,17 @@ impl Mesh {
         t_max: f64,
         corners: impl Fn(usize) -> [DVec3; 3],
     ) -> Option<TriangleHit> {
+        // The hot data of triangle `i`, for prefetching: its corners, or in the
+        // compact layout its point indices.
+        let hot = if self.corners.is_empty() {
+            (self.triangles.as_ptr().cast::<u8>(), size_of::<[u32; 3]>())
+        } else {
+            (self.corners.as_ptr().cast::<u8>(), size_of::<[DVec3; 3]>())
+        };
         let mut nearest = Nearest {
             test: WatertightRay::new(ray),
             corners,
+            hot,
             t_min,
             best: None,
         };
