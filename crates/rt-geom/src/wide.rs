@@ -133,6 +133,14 @@ fn child_code(node: &CwBvhNode, c: usize) -> u32 {
     }
 }
 
+/// Prefetches inner node `code` (both cache lines an 80-byte node may straddle).
+#[inline(always)]
+fn prefetch_node(bvh: &CwBvh, code: u32) {
+    let at = bvh.nodes.as_ptr().wrapping_add(code as usize);
+    crate::dispatch::prefetch(at);
+    crate::dispatch::prefetch(at.cast::<u8>().wrapping_add(64));
+}
+
 /// The primitives of a leaf code.
 #[inline(always)]
 fn leaf_range(code: u32) -> std::ops::Range<usize> {
@@ -226,9 +234,7 @@ fn closest_from(
                     };
                     // Its memory is fetched while nearer children are worked on.
                     if entry.code & LEAF == 0 {
-                        let at = bvh.nodes.as_ptr().wrapping_add(entry.code as usize);
-                        crate::dispatch::prefetch(at);
-                        crate::dispatch::prefetch(at.cast::<u8>().wrapping_add(64));
+                        prefetch_node(bvh, entry.code);
                     } else {
                         test.prefetch(leaf_range(entry.code).start);
                     }
@@ -298,7 +304,11 @@ fn any_from(
             while mask != 0 {
                 let c = mask.trailing_zeros() as usize;
                 mask &= mask - 1;
-                stack[top] = child_code(node, c);
+                let code = child_code(node, c);
+                if code & LEAF == 0 {
+                    prefetch_node(bvh, code);
+                }
+                stack[top] = code;
                 top += 1;
             }
         }
