@@ -505,6 +505,10 @@ impl MeshBuilder {
 
     /// Builds the mesh and its BVH. Fails if there are no faces, if only some
     /// points have normals, or if only some faces have texture coordinates.
+    ///
+    /// The BVH of a large mesh is built on the current rayon pool: the global one, or
+    /// the one a caller runs this in (`rayon::ThreadPool::install`); the tree is the
+    /// same for any number of threads.
     pub fn build(self) -> Result<Mesh, MeshError> {
         if self.triangles.is_empty() {
             return Err(MeshError::Empty);

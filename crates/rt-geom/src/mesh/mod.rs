@@ -25,6 +25,7 @@
 //! icosahedron = { center = [-2, 0, -50], scale = 1 }
 //! ```
 
+mod arrays;
 mod builder;
 mod convex;
 
@@ -32,6 +33,7 @@ pub mod polyhedra;
 pub mod triangle;
 
 pub use crate::bvh::BvhKind;
+pub use arrays::{ArrayMesh, DegenerateFaces};
 pub use builder::{COMPACT_FROM, MeshBuilder, MeshError};
 
 use crate::bvh::Bvh;
