@@ -6,7 +6,7 @@
 //! count; unbounded ones (planes, complements) are kept beside it and tested on every
 //! ray. Scenes of a few solids skip the tree: a short list is faster to scan.
 
-use crate::bvh::{Bvh, BvhKind};
+use crate::accel::bvh::{Bvh, BvhKind};
 use crate::hit::NO_SOLID;
 use crate::{Aabb, Escape, Hit, Shape, Solid, Sphere, SurfaceTag};
 use rt_math::{DVec3, Ray};

@@ -15,30 +15,23 @@
 //!   [`Hit::local_normal`]), which is where textures are painted.
 //! - Hit-finding is two-stage where it pays: a cheap test returns `t`, the normal is
 //!   computed only for a hit that beats the best so far (pbrt-v4's design).
-// `unsafe` is denied everywhere but in `dispatch.rs`, which calls the traversal
-// compiled for the CPU's instruction set once it has checked that the CPU has it.
+// `unsafe` is denied everywhere but in `accel/simd.rs`, which runs the traversal
+// compiled for the CPU's instruction set once it has checked that the CPU has it, and
+// gives the prefetch hint.
 #![deny(unsafe_code)]
 
 pub mod aabb;
+mod accel;
 pub mod aggregate;
-mod bvh;
-pub mod cone;
 pub mod csg;
-pub mod cuboid;
-pub mod cylinder;
-mod dispatch;
 pub mod hit;
 pub mod mesh;
-pub mod plane;
-pub mod ring;
-mod sah;
 pub mod shape;
+pub mod shapes;
 pub mod solid;
-pub mod sphere;
-pub mod spheroid;
-pub mod torus;
 pub mod transform;
-mod wide;
+
+pub use shapes::{cone, cuboid, cylinder, plane, ring, sphere, spheroid, torus};
 
 pub use aabb::Aabb;
 pub use aggregate::{Aggregate, Departure};

@@ -5,7 +5,7 @@
 use super::triangle::triangle_normal;
 use super::{Mesh, Parts};
 use crate::SurfaceTag;
-use crate::bvh::BvhKind;
+use crate::accel::bvh::BvhKind;
 use rt_math::{DVec2, DVec3};
 use std::fmt;
 

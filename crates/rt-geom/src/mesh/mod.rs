@@ -32,11 +32,11 @@ mod convex;
 pub mod polyhedra;
 pub mod triangle;
 
-pub use crate::bvh::BvhKind;
+pub use crate::accel::bvh::BvhKind;
 pub use arrays::{ArrayMesh, DegenerateFaces};
 pub use builder::{COMPACT_FROM, MeshBuilder, MeshError};
 
-use crate::bvh::Bvh;
+use crate::accel::bvh::Bvh;
 use crate::hit::{for_each_of_pair, nearest_of_pair};
 use crate::{Aabb, Hit, SurfaceTag};
 use convex::ConvexPlanes;
@@ -73,7 +73,7 @@ pub struct TriangleHit {
 }
 
 /// The triangle test of a closest-hit query, kept by the BVH's traversal (a type
-/// of its own so that it is inlined there: see `bvh::ClosestTest`).
+/// of its own so that it is inlined there: see `accel::bvh::ClosestTest`).
 struct Nearest<F> {
     test: WatertightRay,
     corners: F,
@@ -83,7 +83,7 @@ struct Nearest<F> {
     best: Option<TriangleHit>,
 }
 
-impl<F: Fn(usize) -> [DVec3; 3]> crate::bvh::ClosestTest for &mut Nearest<F> {
+impl<F: Fn(usize) -> [DVec3; 3]> crate::accel::bvh::ClosestTest for &mut Nearest<F> {
     #[inline(always)]
     fn test(&mut self, i: usize, t_far: f64) -> Option<f64> {
         let [a, b, c] = (self.corners)(i);
@@ -99,7 +99,35 @@ impl<F: Fn(usize) -> [DVec3; 3]> crate::bvh::ClosestTest for &mut Nearest<F> {
     #[inline(always)]
     fn prefetch(&self, i: usize) {
         let (base, size) = self.hot;
-        crate::dispatch::prefetch(base.wrapping_add(i * size));
+        crate::accel::simd::prefetch(base.wrapping_add(i * size));
+    }
+}
+
+/// A mesh query, run through `accel::simd` in the copy compiled for the CPU: the
+/// closest triangle (`ANY = false`) or whether any is hit (`ANY = true`).
+struct Query<'a, const ANY: bool> {
+    mesh: &'a Mesh,
+    ray: &'a Ray,
+    t_min: f64,
+    t_max: f64,
+}
+
+impl crate::accel::simd::Kernel for Query<'_, false> {
+    type Output = Option<TriangleHit>;
+
+    #[inline(always)]
+    fn run(self) -> Option<TriangleHit> {
+        self.mesh
+            .closest_triangle_here(self.ray, self.t_min, self.t_max)
+    }
+}
+
+impl crate::accel::simd::Kernel for Query<'_, true> {
+    type Output = bool;
+
+    #[inline(always)]
+    fn run(self) -> bool {
+        self.mesh.any_hit_here(self.ray, self.t_min, self.t_max)
     }
 }
 
@@ -314,15 +342,20 @@ impl Mesh {
 
     /// The first stage of [`Mesh::closest_hit`]: which triangle is hit nearest, and
     /// where, without the surface record. On an x86-64 CPU with AVX2 the traversal
-    /// runs in a copy compiled for it, chosen at run time (`dispatch.rs`): the same
+    /// runs in a copy compiled for it, chosen at run time (`accel/simd.rs`): the same
     /// answers, bit for bit.
     #[inline]
     pub fn closest_triangle(&self, ray: &Ray, t_min: f64, t_max: f64) -> Option<TriangleHit> {
-        crate::dispatch::closest_triangle(self, ray, t_min, t_max)
+        crate::accel::simd::run(Query::<false> {
+            mesh: self,
+            ray,
+            t_min,
+            t_max,
+        })
     }
 
     /// [`Mesh::closest_triangle`] in the build's baseline instruction set (or, inlined
-    /// into `dispatch.rs`, in the one the CPU was found to have).
+    /// into `accel/simd.rs`, in the one the CPU was found to have).
     #[inline(always)]
     pub(crate) fn closest_triangle_here(
         &self,
@@ -404,7 +437,12 @@ impl Mesh {
     /// [`Mesh::closest_triangle`] is.
     #[inline]
     pub fn any_hit(&self, ray: &Ray, t_min: f64, t_max: f64) -> bool {
-        crate::dispatch::any_hit(self, ray, t_min, t_max)
+        crate::accel::simd::run(Query::<true> {
+            mesh: self,
+            ray,
+            t_min,
+            t_max,
+        })
     }
 
     /// [`Mesh::any_hit`] in the build's baseline instruction set (see
@@ -796,4 +834,94 @@ fn is_closed(triangles: &[[u32; 3]]) -> bool {
         && edges
             .par_iter()
             .all(|&e| edges.binary_search(&e.rotate_left(32)).is_ok())
+}
+
+/// The copy of the mesh queries compiled for the CPU's instruction set
+/// (`accel/simd.rs`) against the baseline one.
+#[cfg(test)]
+mod simd_tests {
+    use super::*;
+    use crate::MeshBuilder;
+
+    /// A bumpy sheet of `n` x `n` quads: many triangles, edges and vertices for rays
+    /// to meet exactly.
+    fn sheet(n: usize, compact: bool) -> Mesh {
+        let mut b = MeshBuilder::new().with_compact(compact);
+        for j in 0..=n {
+            for i in 0..=n {
+                let (x, y) = (i as f64 / n as f64 - 0.5, j as f64 / n as f64 - 0.5);
+                let z = 0.1 * (7.0 * x).sin() * (5.0 * y).cos();
+                b.add_point(j * (n + 1) + i, DVec3::new(x, y, z)).unwrap();
+            }
+        }
+        for j in 0..n {
+            for i in 0..n {
+                let a = j * (n + 1) + i;
+                b.add_quad([a, a + 1, a + n + 2, a + n + 1]).unwrap();
+            }
+        }
+        b.build().unwrap()
+    }
+
+    /// Rays from all around, many through vertices and edges of the grid (the origin
+    /// is on a grid line, the directions rational).
+    fn rays() -> Vec<Ray> {
+        let mut rays = Vec::new();
+        let mut s = 0x2545_f491_4f6c_dd1du64;
+        let mut next = || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        for k in 0..20_000 {
+            let origin = DVec3::new(
+                next(),
+                next(),
+                2.0 * next() + if k % 2 == 0 { 2.0 } else { -2.0 },
+            );
+            let target = if k % 3 == 0 {
+                // A grid vertex of the 40 x 40 sheet, in its plane z = 0 or near it.
+                DVec3::new(
+                    ((next() * 40.0).round()) / 40.0,
+                    ((next() * 40.0).round()) / 40.0,
+                    0.0,
+                )
+            } else {
+                DVec3::new(next(), next(), 0.2 * next())
+            };
+            rays.push(Ray::new(origin, target - origin));
+        }
+        rays
+    }
+
+    #[test]
+    fn every_instruction_set_gives_the_same_answers() {
+        #[cfg(target_arch = "x86_64")]
+        if !crate::accel::simd::has_v3() {
+            eprintln!("this CPU lacks AVX2: only the baseline copy runs, nothing to compare");
+            return;
+        }
+        for compact in [false, true] {
+            let mesh = sheet(40, compact);
+            let mut hits = 0;
+            for ray in rays() {
+                let here = mesh.closest_triangle_here(&ray, 0.0, f64::INFINITY);
+                let chosen = mesh.closest_triangle(&ray, 0.0, f64::INFINITY);
+                assert_eq!(
+                    here.map(|h| (h.triangle, h.t.to_bits(), h.entering)),
+                    chosen.map(|h| (h.triangle, h.t.to_bits(), h.entering)),
+                    "{ray:?}"
+                );
+                hits += usize::from(here.is_some());
+                for t_max in [0.5, 1.0, 3.0] {
+                    assert_eq!(
+                        mesh.any_hit_here(&ray, 0.0, t_max),
+                        mesh.any_hit(&ray, 0.0, t_max)
+                    );
+                }
+            }
+            assert!(hits > 5_000, "{hits}");
+        }
+    }
 }

@@ -22,7 +22,7 @@
 //! Efficient CPU Ray Tracing", SIGGRAPH 2014). Children of three primitives or fewer
 //! become leaves, the others nodes, built the same way. Primitives whose centroids
 //! coincide are split by count. Below depth [`SAH_DEPTH`] splits are by count at the
-//! median, so no input can make the tree deeper than [`crate::wide::MAX_DEPTH`].
+//! median, so no input can make the tree deeper than [`super::wide::MAX_DEPTH`].
 //!
 //! # Conservative quantisation
 //!
@@ -249,7 +249,7 @@ impl Builder<'_> {
         for a in 0..3 {
             let need = (f64::from(bounds.max[a]) - f64::from(p[a])) / 255.0;
             // The smallest power of two at or above `need`, as a biased exponent.
-            let x = crate::bvh::f32_up(need);
+            let x = super::round::f32_up(need);
             let bits = x.to_bits();
             let mut biased = bits >> 23;
             if bits & 0x7f_ffff != 0 {

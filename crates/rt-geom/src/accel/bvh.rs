@@ -38,8 +38,9 @@
 //! Ize, "Robust BVH Ray Traversal", JCGT 2(2), 2013, analyses the same errors for a
 //! plain `f32` traversal.
 
+use super::round::{f32_down, f32_up};
+use super::sah::{Box32, Prim};
 use crate::Aabb;
-use crate::sah::{Box32, Prim};
 use obvhs::aabb::Aabb as Aabb32;
 use obvhs::bvh2::Bvh2;
 use obvhs::bvh2::reinsertion::ReinsertionOptimizer;
@@ -54,7 +55,7 @@ pub(crate) const PAD: f64 = 1e-5;
 /// How far behind the entry point the `f32` ray starts, in the unit frame.
 pub(crate) const DELTA: f64 = 1e-3;
 /// A CWBVH deeper than our traversal's stack allows is traversed as a BVH2 instead.
-const CWBVH_MAX_DEPTH: usize = crate::wide::MAX_DEPTH;
+const CWBVH_MAX_DEPTH: usize = super::wide::MAX_DEPTH;
 
 /// Which hierarchy a mesh uses. All are obvhs's layouts; they differ in the builder
 /// and the traversal.
@@ -164,7 +165,7 @@ impl<T: ClosestTest> InFrame<'_, T> {
     }
 }
 
-impl<T: ClosestTest> crate::wide::PrimitiveTest for InFrame<'_, T> {
+impl<T: ClosestTest> super::wide::PrimitiveTest for InFrame<'_, T> {
     #[inline(always)]
     fn test(&mut self, i: usize) -> Option<f32> {
         self.tau(i)
@@ -174,38 +175,6 @@ impl<T: ClosestTest> crate::wide::PrimitiveTest for InFrame<'_, T> {
     fn prefetch(&self, i: usize) {
         self.test.prefetch(i);
     }
-}
-
-/// The largest `f32` at or below `x` (directed rounding; `next_down` needs Rust 1.86).
-fn f32_down(x: f64) -> f32 {
-    let f = x as f32;
-    if f64::from(f) > x {
-        f32_step(f, false)
-    } else {
-        f
-    }
-}
-
-/// The smallest `f32` at or above `x`.
-#[inline(always)]
-pub(crate) fn f32_up(x: f64) -> f32 {
-    let f = x as f32;
-    if f64::from(f) < x {
-        f32_step(f, true)
-    } else {
-        f
-    }
-}
-
-/// The neighbouring `f32` of a finite `f` towards `+∞` (`up`) or `-∞`.
-fn f32_step(f: f32, up: bool) -> f32 {
-    if f == 0.0 {
-        let tiny = f32::from_bits(1);
-        return if up { tiny } else { -tiny };
-    }
-    let bits = f.to_bits();
-    let away_from_zero = (f > 0.0) == up;
-    f32::from_bits(if away_from_zero { bits + 1 } else { bits - 1 })
 }
 
 impl Bvh {
@@ -246,7 +215,7 @@ impl Bvh {
             })
             .collect();
         let tree = match kind {
-            BvhKind::Wide => Tree::Cw(crate::sah::build(local)),
+            BvhKind::Wide => Tree::Cw(super::sah::build(local)),
             BvhKind::Ploc | BvhKind::Bvh2 => {
                 let local: Vec<Aabb32> = local
                     .iter()
@@ -372,7 +341,7 @@ impl Bvh {
         match self.segment(ray, t_min, t_max) {
             Ok(None) => {}
             Ok(Some(segment)) => match &self.tree {
-                Tree::Cw(t) => crate::wide::closest_hit(
+                Tree::Cw(t) => super::wide::closest_hit(
                     t,
                     &segment.ray,
                     InFrame {
@@ -415,7 +384,7 @@ impl Bvh {
         match self.segment(ray, t_min, t_max) {
             Ok(None) => false,
             Ok(Some(segment)) => match &self.tree {
-                Tree::Cw(t) => crate::wide::any_leaf(t, &segment.ray, test),
+                Tree::Cw(t) => super::wide::any_leaf(t, &segment.ray, test),
                 Tree::Bin(t) => {
                     !t.ray_traverse_miss(
                         segment.ray,
@@ -443,7 +412,7 @@ impl Bvh {
             Ok(None) => {}
             Ok(Some(segment)) => match &self.tree {
                 Tree::Cw(t) => {
-                    crate::wide::any_leaf(t, &segment.ray, |i| {
+                    super::wide::any_leaf(t, &segment.ray, |i| {
                         visit(i);
                         false
                     });
@@ -524,6 +493,7 @@ fn bvh2_depth(bvh: &Bvh2) -> usize {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::accel::round::f32_step;
 
     #[test]
     fn directed_rounding_brackets_the_value() {

@@ -18,11 +18,11 @@
 //! the first primitive from `primitive_base_idx` in the low five bits, the count in
 //! unary in the high three), `0` for an empty slot.
 //!
-//! The ray is the conservative `f32` ray of [`crate::bvh`]: its origin is a little
+//! The ray is the conservative `f32` ray of [`super::bvh`]: its origin is a little
 //! before every hit, so entry distances are clamped at zero, and its `tmax` is rounded
 //! up. Component inverses follow obvhs's `safe_inverse` (a component below
 //! `f32::EPSILON` in size is inverted as `±1 / f32::EPSILON`), whose effect on the
-//! boxes the padding of [`crate::bvh`] accounts for.
+//! boxes the padding of [`super::bvh`] accounts for.
 
 use obvhs::cwbvh::CwBvh;
 use obvhs::cwbvh::node::CwBvhNode;
@@ -137,8 +137,8 @@ fn child_code(node: &CwBvhNode, c: usize) -> u32 {
 #[inline(always)]
 fn prefetch_node(bvh: &CwBvh, code: u32) {
     let at = bvh.nodes.as_ptr().wrapping_add(code as usize);
-    crate::dispatch::prefetch(at);
-    crate::dispatch::prefetch(at.cast::<u8>().wrapping_add(64));
+    super::simd::prefetch(at);
+    super::simd::prefetch(at.cast::<u8>().wrapping_add(64));
 }
 
 /// The primitives of a leaf code.
@@ -323,7 +323,7 @@ fn any_from(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::sah::{Box32, Prim};
+    use crate::accel::sah::{Box32, Prim};
 
     /// `n` copies of one box: every child of every node is hit, so the stack fills
     /// and the traversal must continue in nested calls.
@@ -337,7 +337,7 @@ mod tests {
                 index: i as u32,
             })
             .collect();
-        crate::sah::build(prims)
+        crate::accel::sah::build(prims)
     }
 
     fn ray_through_the_box() -> Ray32 {
