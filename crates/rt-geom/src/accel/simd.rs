@@ -104,14 +104,21 @@ mod tests {
         assert_eq!(v, [1, 2, 3]);
     }
 
-    #[test]
-    fn run_gives_what_its_closure_gives() {
-        // Floating-point work whose every rounding shows in the bits.
-        let work = || {
-            (1..2000)
+    /// Floating-point work whose every rounding shows in the bits.
+    struct Sum(u32);
+
+    impl Kernel for Sum {
+        type Output = f64;
+        #[inline(always)]
+        fn run(self) -> f64 {
+            (1..self.0)
                 .map(|i| (f64::from(i).sqrt() * 1.1 + 0.3) / 7.0)
-                .sum::<f64>()
-        };
-        assert_eq!(run(work).to_bits(), work().to_bits());
+                .sum()
+        }
+    }
+
+    #[test]
+    fn run_gives_what_the_baseline_gives() {
+        assert_eq!(run(Sum(2000)).to_bits(), Sum(2000).run().to_bits());
     }
 }
