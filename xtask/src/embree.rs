@@ -237,6 +237,16 @@ pub(crate) fn bench_embree(
                 a.len()
             );
         }
+        // Where the two disagree, an f64 brute force over every triangle says who
+        // is right.
+        for line in run(Command::new(&ours).arg(model).arg(&dir).arg("check"))?.lines() {
+            let w: Vec<&str> = line.split_whitespace().collect();
+            if let ["check", set, "differ", d, "rt_right", r, "embree_right", e] = w[..] {
+                println!(
+                    "  {name} {set}: where rt and Embree differ ({d} rays), an f64 brute force agrees with rt on {r}, with Embree on {e}"
+                );
+            }
+        }
         for threads in [1u32, 2] {
             let key = ("camera".to_string(), threads);
             if let Some([rt, e1, _]) = figures.get(&key) {

@@ -47,7 +47,8 @@ Commands:
       of the full dragon and glmark2's bunny, the same f32 rays and triangles in
       both, at 1 and 2 threads, N (default 3) interleaved runs. Prints Mrays/s,
       rt/Embree per run (rtcIntersect1 and rtcIntersect8), build times, bytes held
-      a triangle, and hit/miss agreement ray by ray.
+      a triangle, and agreement ray by ray (an f64 brute force over every
+      triangle decides each ray where the two differ).
   bless
       Re-run the tests accepting every changed insta snapshot (INSTA_UPDATE=always),
       then list the snapshot files that changed, for review.

@@ -14,11 +14,16 @@
 //!   line per set, `set NAME threads T mrays M hits H build_s B bytes_per_tri P` (the
 //!   median pass), and writes `DIR/rt-NAME.t`: each ray's hit distance as `f32`
 //!   (infinity for a miss), for the agreement check.
+//! - `embree_rays MODEL DIR check`: for every ray where rt's and Embree's answers
+//!   (`DIR/rt-NAME.t`, `DIR/embree-NAME.t`) differ, by hit or miss or by more than
+//!   1e-4 relative in `t`, an `f64` brute force over every triangle (the watertight
+//!   test) says which is right; prints `check NAME differ D rt_right R embree_right E`.
 #![allow(missing_docs)]
 
 #[path = "common/rays.rs"]
 mod rays;
 
+use rt_geom::mesh::triangle::WatertightRay;
 use rt_geom::{Mesh, MeshBuilder};
 use rt_math::{DVec3, Ray};
 use rt_scene::{ImportOptions, load_mesh};
@@ -121,7 +126,7 @@ fn median(mut v: Vec<f64>) -> f64 {
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
-    let usage = "usage: embree_rays MODEL DIR export | embree_rays MODEL DIR trace THREADS";
+    let usage = "usage: embree_rays MODEL DIR export | embree_rays MODEL DIR trace THREADS | embree_rays MODEL DIR check";
     let (model, dir, mode) = match &args[..] {
         [_, m, d, mode, ..] => (m, PathBuf::from(d), mode.as_str()),
         _ => panic!("{usage}"),
@@ -172,6 +177,51 @@ fn main() {
                 std::fs::write(&path, bytes).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
             }
         }
+        "check" => check(&mesh, &dir),
         _ => panic!("{usage}"),
+    }
+}
+
+/// The nearest crossing of `ray` with any triangle of `mesh`, by brute force in `f64`.
+fn brute_force(mesh: &Mesh, ray: &Ray) -> Option<f64> {
+    let test = WatertightRay::new(ray);
+    (0..mesh.triangle_count())
+        .filter_map(|i| {
+            let [a, b, c] = mesh.triangle(i).map(|p| mesh.points()[p]);
+            test.intersect(a, b, c, 0.0, f64::INFINITY).map(|h| h.t)
+        })
+        .min_by(f64::total_cmp)
+}
+
+fn check(mesh: &Mesh, dir: &Path) {
+    let read_t = |name: String| -> Vec<f32> {
+        let path = dir.join(name);
+        let bytes = std::fs::read(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        bytes
+            .chunks_exact(4)
+            .map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]]))
+            .collect()
+    };
+    for name in SETS {
+        let rays = read_rays(&dir.join(format!("{name}.rays")));
+        let ours = read_t(format!("rt-{name}.t"));
+        let theirs = read_t(format!("embree-{name}.t"));
+        let same = |x: f32, y: f32| {
+            x.is_finite() == y.is_finite()
+                && (!x.is_finite() || (x - y).abs() <= 1e-4 * x.abs().max(1.0))
+        };
+        let differ: Vec<usize> = (0..rays.len())
+            .filter(|&i| !same(ours[i], theirs[i]))
+            .collect();
+        let (mut rt_right, mut embree_right) = (0, 0);
+        for &i in &differ {
+            let truth = brute_force(mesh, &rays[i]).map_or(f32::INFINITY, |t| t as f32);
+            rt_right += usize::from(same(ours[i], truth));
+            embree_right += usize::from(same(theirs[i], truth));
+        }
+        println!(
+            "check {name} differ {} rt_right {rt_right} embree_right {embree_right}",
+            differ.len()
+        );
     }
 }
