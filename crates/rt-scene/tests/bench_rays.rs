@@ -1,0 +1,54 @@
+//! The mesh benchmarks' ray sets (`examples/common/rays.rs`, the sets `cargo xtask
+//! bench-embree` traces) on the repository's bunny: every 256th ray of each set, the
+//! BVH's closest hit (through the instruction-set copy this CPU gets) against an
+//! `f64` brute force over every triangle, to the bit. The benchmark checks the full
+//! sets against Embree; this is the sample CI runs.
+
+#[path = "../examples/common/rays.rs"]
+mod rays;
+
+use rt_geom::Mesh;
+use rt_geom::mesh::triangle::WatertightRay;
+use rt_math::Ray;
+use rt_scene::{ImportOptions, load_mesh};
+use std::path::Path;
+
+fn bunny() -> Mesh {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/models/bunny.obj");
+    let options = ImportOptions::default().with_skip_degenerate_faces(true);
+    load_mesh(&path, &options)
+        .unwrap_or_else(|e| panic!("{}", e.one_line()))
+        .mesh
+}
+
+fn brute_force(mesh: &Mesh, ray: &Ray) -> Option<f64> {
+    let test = WatertightRay::new(ray);
+    (0..mesh.triangle_count())
+        .filter_map(|i| {
+            let [a, b, c] = mesh.triangle(i).map(|p| mesh.points()[p]);
+            test.intersect(a, b, c, 0.0, f64::INFINITY).map(|h| h.t)
+        })
+        .min_by(f64::total_cmp)
+}
+
+#[test]
+fn the_benchmark_rays_hit_what_a_brute_force_hits() {
+    let mesh = bunny();
+    let bounds = mesh.bounds();
+    let (lo, hi) = (bounds.min, bounds.max);
+    let c = bounds.center();
+    let r = 0.5 * (hi - lo).length();
+    for (name, rays) in [
+        ("camera", rays::camera_rays(c, r)),
+        ("incoherent", rays::incoherent_rays(lo, hi, c, r)),
+    ] {
+        let mut hits = 0;
+        for ray in rays.iter().step_by(256) {
+            let bvh = mesh.closest_triangle(ray, 0.0, f64::INFINITY);
+            let truth = brute_force(&mesh, ray);
+            assert_eq!(bvh.map(|h| h.t), truth, "{name} {ray:?}");
+            hits += usize::from(truth.is_some());
+        }
+        assert!(hits > 200, "{name}: {hits} hits of 4096");
+    }
+}
