@@ -126,10 +126,12 @@ fn median(mut v: Vec<f64>) -> f64 {
     v[v.len() / 2]
 }
 
-/// Runs the comparison. `models` are (name, mesh file); `runs` repetitions, each
-/// running both tracers at 1 and 2 threads, taking turns to go first.
+/// Runs the comparison with `ours`, the built `embree_rays` example. `models` are
+/// (name, mesh file); `runs` repetitions, each running both tracers at 1 and 2
+/// threads, taking turns to go first.
 pub(crate) fn bench_embree(
     root: &Path,
+    ours: &Path,
     models: &[(&str, PathBuf)],
     runs: usize,
 ) -> Result<(), String> {
@@ -143,7 +145,6 @@ pub(crate) fn bench_embree(
         .arg("-o")
         .arg(&driver)
         .args(["-lembree3", "-lpthread"]))?;
-    let ours = root.join("target/release/examples/embree_rays");
     let embree_version =
         run(Command::new("dpkg-query").args(["-W", "-f=${Version}", "libembree-dev"]))
             .unwrap_or_else(|_| "?".into());
@@ -159,13 +160,13 @@ pub(crate) fn bench_embree(
     for (name, model) in models {
         let dir = work.join(name);
         std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-        run(Command::new(&ours).arg(model).arg(&dir).arg("export"))?;
+        run(Command::new(ours).arg(model).arg(&dir).arg("export"))?;
         // (set, threads) -> per-run figures of rt, Embree, Embree's packets.
         let mut figures: BTreeMap<(String, u32), [Vec<Figure>; 3]> = BTreeMap::new();
         for r in 0..runs {
             for threads in [1u32, 2] {
                 let t = threads.to_string();
-                let mut rt_cmd = Command::new(&ours);
+                let mut rt_cmd = Command::new(ours);
                 rt_cmd.arg(model).arg(&dir).args(["trace", &t]);
                 let mut e1 = Command::new(&driver);
                 e1.arg(&dir).arg(&t);
@@ -239,7 +240,7 @@ pub(crate) fn bench_embree(
         }
         // Where the two disagree, an f64 brute force over every triangle says who
         // is right.
-        for line in run(Command::new(&ours).arg(model).arg(&dir).arg("check"))?.lines() {
+        for line in run(Command::new(ours).arg(model).arg(&dir).arg("check"))?.lines() {
             let w: Vec<&str> = line.split_whitespace().collect();
             if let ["check", set, "differ", d, "rt_right", r, "embree_right", e] = w[..] {
                 println!(

@@ -448,18 +448,7 @@ fn fetch_models() -> Result<(), String> {
 
 fn bench_meshes() -> Result<(), String> {
     fetch_models()?;
-    status(cargo().args([
-        "build",
-        "--release",
-        "--quiet",
-        "-p",
-        "rt-scene",
-        "--example",
-        "mesh_bench",
-    ]))?;
-    let exe = root()
-        .join("target/release/examples/mesh_bench")
-        .with_extension(std::env::consts::EXE_EXTENSION);
+    let exe = build_example("mesh_bench")?;
     // Smallest first, so a problem shows before the long runs.
     for (file, _) in DRAGON_FILES.iter().rev() {
         status(Command::new(&exe).arg(root().join("models").join(file)))?;
@@ -484,6 +473,12 @@ fn bench_embree(args: &[String]) -> Result<(), String> {
             other => return Err(format!("--models: unknown model `{other}` (dragon, bunny)")),
         }
     }
+    let exe = build_example("embree_rays")?;
+    embree::bench_embree(&root(), &exe, &models, runs.max(1))
+}
+
+/// Builds rt-scene's example `name` in release and returns the executable's path.
+fn build_example(name: &str) -> Result<PathBuf, String> {
     status(cargo().args([
         "build",
         "--release",
@@ -491,9 +486,12 @@ fn bench_embree(args: &[String]) -> Result<(), String> {
         "-p",
         "rt-scene",
         "--example",
-        "embree_rays",
+        name,
     ]))?;
-    embree::bench_embree(&root(), &models, runs.max(1))
+    Ok(root()
+        .join("target/release/examples")
+        .join(name)
+        .with_extension(std::env::consts::EXE_EXTENSION))
 }
 
 /// The first `key = N` integer in a scene file's text (the `[image]` table comes

@@ -22,8 +22,9 @@
 
 #[path = "common/rays.rs"]
 mod rays;
+#[path = "common/reference.rs"]
+mod reference;
 
-use rt_geom::mesh::triangle::WatertightRay;
 use rt_geom::{Mesh, MeshBuilder};
 use rt_math::{DVec3, Ray};
 use rt_scene::{ImportOptions, load_mesh};
@@ -182,17 +183,6 @@ fn main() {
     }
 }
 
-/// The nearest crossing of `ray` with any triangle of `mesh`, by brute force in `f64`.
-fn brute_force(mesh: &Mesh, ray: &Ray) -> Option<f64> {
-    let test = WatertightRay::new(ray);
-    (0..mesh.triangle_count())
-        .filter_map(|i| {
-            let [a, b, c] = mesh.triangle(i).map(|p| mesh.points()[p]);
-            test.intersect(a, b, c, 0.0, f64::INFINITY).map(|h| h.t)
-        })
-        .min_by(f64::total_cmp)
-}
-
 fn check(mesh: &Mesh, dir: &Path) {
     let read_t = |name: String| -> Vec<f32> {
         let path = dir.join(name);
@@ -215,7 +205,7 @@ fn check(mesh: &Mesh, dir: &Path) {
             .collect();
         let (mut rt_right, mut embree_right) = (0, 0);
         for &i in &differ {
-            let truth = brute_force(mesh, &rays[i]).map_or(f32::INFINITY, |t| t as f32);
+            let truth = reference::brute_force(mesh, &rays[i]).map_or(f32::INFINITY, |t| t as f32);
             rt_right += usize::from(same(ours[i], truth));
             embree_right += usize::from(same(theirs[i], truth));
         }

@@ -6,10 +6,10 @@
 
 #[path = "../examples/common/rays.rs"]
 mod rays;
+#[path = "../examples/common/reference.rs"]
+mod reference;
 
 use rt_geom::Mesh;
-use rt_geom::mesh::triangle::WatertightRay;
-use rt_math::Ray;
 use rt_scene::{ImportOptions, load_mesh};
 use std::path::Path;
 
@@ -19,16 +19,6 @@ fn bunny() -> Mesh {
     load_mesh(&path, &options)
         .unwrap_or_else(|e| panic!("{}", e.one_line()))
         .mesh
-}
-
-fn brute_force(mesh: &Mesh, ray: &Ray) -> Option<f64> {
-    let test = WatertightRay::new(ray);
-    (0..mesh.triangle_count())
-        .filter_map(|i| {
-            let [a, b, c] = mesh.triangle(i).map(|p| mesh.points()[p]);
-            test.intersect(a, b, c, 0.0, f64::INFINITY).map(|h| h.t)
-        })
-        .min_by(f64::total_cmp)
 }
 
 #[test]
@@ -45,7 +35,7 @@ fn the_benchmark_rays_hit_what_a_brute_force_hits() {
         let mut hits = 0;
         for ray in rays.iter().step_by(256) {
             let bvh = mesh.closest_triangle(ray, 0.0, f64::INFINITY);
-            let truth = brute_force(&mesh, ray);
+            let truth = reference::brute_force(&mesh, ray);
             assert_eq!(bvh.map(|h| h.t), truth, "{name} {ray:?}");
             hits += usize::from(truth.is_some());
         }
