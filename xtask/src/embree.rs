@@ -126,12 +126,14 @@ fn median(mut v: Vec<f64>) -> f64 {
     v[v.len() / 2]
 }
 
-/// Runs the comparison with `ours`, the built `embree_rays` example. `models` are
-/// (name, mesh file); `runs` repetitions, each running both tracers at 1 and 2
+/// Runs the comparison with `ours`, the built `embree_rays` example, and with
+/// `baseline`, another build of it (say, from before a change), if given. `models`
+/// are (name, mesh file); `runs` repetitions, each running every tracer at 1 and 2
 /// threads, taking turns to go first.
 pub(crate) fn bench_embree(
     root: &Path,
     ours: &Path,
+    baseline: Option<&Path>,
     models: &[(&str, PathBuf)],
     runs: usize,
 ) -> Result<(), String> {
@@ -153,16 +155,39 @@ pub(crate) fn bench_embree(
          Embree {embree_version} rtcIntersect1 and rtcIntersect8, medium build quality, -O3 -march=native"
     );
     println!(
-        "{:<24} {:>3} {:>8} {:>8} {:>8} {:>15} {:>10}",
-        "case", "thr", "rt", "Embree", "Embree8", "rt/Embree", "rt/Embree8"
+        "{:<24} {:>3} {:>8} {:>8} {:>8} {:>15} {:>10}{}",
+        "case",
+        "thr",
+        "rt",
+        "Embree",
+        "Embree8",
+        "rt/Embree",
+        "rt/Embree8",
+        if baseline.is_some() {
+            "     base   rt/base"
+        } else {
+            ""
+        }
     );
     let mut builds = Vec::new();
     for (name, model) in models {
         let dir = work.join(name);
         std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
         run(Command::new(ours).arg(model).arg(&dir).arg("export"))?;
-        // (set, threads) -> per-run figures of rt, Embree, Embree's packets.
-        let mut figures: BTreeMap<(String, u32), [Vec<Figure>; 3]> = BTreeMap::new();
+        // The baseline traces the same files in a folder of its own, so that its
+        // hit files do not replace ours.
+        let base_dir = dir.join("baseline");
+        if baseline.is_some() {
+            std::fs::create_dir_all(&base_dir)
+                .map_err(|e| format!("{}: {e}", base_dir.display()))?;
+            for file in ["mesh.bin", "camera.rays", "incoherent.rays"] {
+                std::fs::copy(dir.join(file), base_dir.join(file))
+                    .map_err(|e| format!("{}: {e}", base_dir.join(file).display()))?;
+            }
+        }
+        // (set, threads) -> per-run figures of rt, Embree, Embree's packets, the
+        // baseline.
+        let mut figures: BTreeMap<(String, u32), [Vec<Figure>; 4]> = BTreeMap::new();
         for r in 0..runs {
             for threads in [1u32, 2] {
                 let t = threads.to_string();
@@ -172,8 +197,15 @@ pub(crate) fn bench_embree(
                 e1.arg(&dir).arg(&t);
                 let mut e8 = Command::new(&driver);
                 e8.arg(&dir).arg(&t).arg("packets");
+                let mut base_cmd = baseline.map(Command::new);
+                if let Some(cmd) = &mut base_cmd {
+                    cmd.arg(model).arg(&base_dir).args(["trace", &t]);
+                }
                 let mut order: Vec<(usize, &mut Command)> =
                     vec![(0, &mut rt_cmd), (1, &mut e1), (2, &mut e8)];
+                if let Some(cmd) = &mut base_cmd {
+                    order.insert(1, (3, cmd));
+                }
                 if r % 2 == 1 {
                     order.reverse();
                 }
@@ -184,7 +216,7 @@ pub(crate) fn bench_embree(
                 }
             }
         }
-        for ((set, threads), [rt, e1, e8]) in &figures {
+        for ((set, threads), [rt, e1, e8, base]) in &figures {
             let m = |v: &[Figure]| median(v.iter().map(|f| f.mrays).collect());
             let ratios = |theirs: &[Figure]| {
                 let r: Vec<f64> = rt
@@ -196,8 +228,13 @@ pub(crate) fn bench_embree(
                 let hi = r.iter().copied().fold(0.0, f64::max);
                 format!("{lo:.2}-{hi:.2}")
             };
+            let base_columns = if base.is_empty() {
+                String::new()
+            } else {
+                format!(" {:>8.2} {:>9}", m(base), ratios(base))
+            };
             println!(
-                "{:<24} {:>3} {:>8.2} {:>8.2} {:>8.2} {:>15} {:>10}",
+                "{:<24} {:>3} {:>8.2} {:>8.2} {:>8.2} {:>15} {:>10}{base_columns}",
                 format!("{name} {set}"),
                 threads,
                 m(rt),
@@ -250,7 +287,7 @@ pub(crate) fn bench_embree(
         }
         for threads in [1u32, 2] {
             let key = ("camera".to_string(), threads);
-            if let Some([rt, e1, _]) = figures.get(&key) {
+            if let Some([rt, e1, _, _]) = figures.get(&key) {
                 let b = |v: &[Figure]| median(v.iter().map(|f| f.build_s).collect());
                 builds.push(format!(
                     "{name} at {threads} thread(s): build rt {:.3} s, Embree {:.3} s; held bytes a triangle rt {:.1}, Embree {:.1}",

@@ -40,7 +40,7 @@ Commands:
       (crates/rt-scene/examples/mesh_bench.rs) once per model, each in its own
       process: import and BVH build time, Mrays/s of camera and incoherent rays at
       1 and 2 threads beside obvhs's bare traversal, peak memory per triangle.
-  bench-embree [--runs N] [--models dragon,bunny]
+  bench-embree [--runs N] [--models dragon,bunny] [--baseline EMBREE_RAYS]
       rt's closest-hit rays beside Embree 3's (Debian's libembree-dev, with our C++
       driver xtask/embree/driver.cpp built by g++ -O3 -march=native; installed with
       apt-get when missing, which takes root): the camera and incoherent ray sets
@@ -48,7 +48,9 @@ Commands:
       both, at 1 and 2 threads, N (default 3) interleaved runs. Prints Mrays/s,
       rt/Embree per run (rtcIntersect1 and rtcIntersect8), build times, bytes held
       a triangle, and agreement ray by ray (an f64 brute force over every
-      triangle decides each ray where the two differ).
+      triangle decides each ray where the two differ). With --baseline (another
+      build of target/release/examples/embree_rays, e.g. copied from before a
+      change) it is timed in the same runs too, with the ratio per case.
   bless
       Re-run the tests accepting every changed insta snapshot (INSTA_UPDATE=always),
       then list the snapshot files that changed, for review.
@@ -473,8 +475,21 @@ fn bench_embree(args: &[String]) -> Result<(), String> {
             other => return Err(format!("--models: unknown model `{other}` (dragon, bunny)")),
         }
     }
+    let baseline = match flag_value(args, "--baseline") {
+        Some(path) => {
+            let path = PathBuf::from(path);
+            if !path.is_file() {
+                return Err(format!(
+                    "--baseline: no embree_rays build at {}",
+                    path.display()
+                ));
+            }
+            Some(path)
+        }
+        None => None,
+    };
     let exe = build_example("embree_rays")?;
-    embree::bench_embree(&root(), &exe, &models, runs.max(1))
+    embree::bench_embree(&root(), &exe, baseline.as_deref(), &models, runs.max(1))
 }
 
 /// Builds rt-scene's example `name` in release and returns the executable's path.
