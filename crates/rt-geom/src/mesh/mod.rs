@@ -234,7 +234,6 @@ impl Mesh {
             _ => tag,
         };
         let tags = tags.filter(|t| t.iter().any(|&x| x != t[0]));
-        let closed = is_closed(&triangles);
         // Triangles are still in the order faces were added: the first is face 0's.
         let interior_tag = tags.as_ref().map_or(tag, |t| t[0]);
         let corners_of = |t: &[u32; 3]| t.map(|i| points[i as usize]);
@@ -242,7 +241,12 @@ impl Mesh {
             let [a, b, c] = corners_of(&triangles[i]);
             Aabb::from_corners(a.min(b).min(c), a.max(b).max(c))
         };
-        let (bvh, order) = Bvh::build(triangles.len(), box_of, kind);
+        // Whether the mesh is closed is found beside the BVH's build, on the same
+        // pool, where the build's serial top levels leave threads idle.
+        let (closed, (bvh, order)) = rayon::join(
+            || is_closed(&triangles),
+            || Bvh::build(triangles.len(), box_of, kind),
+        );
         // Each array in the tree's order; the old order is freed at once, not kept
         // (as a shadowed binding would be) through the allocation of the corners below.
         let triangles: Vec<[u32; 3]> = {
