@@ -2,7 +2,7 @@
 //! any hit before a distance (shadow rays), containment.
 //!
 //! Bounded solids sit in a BVH over their boxes (the same conservative obvhs wrapper
-//! meshes use, see `bvh.rs`), so the cost of a ray grows with the log of the object
+//! meshes use, see `accel/bvh.rs`), so the cost of a ray grows with the log of the object
 //! count; unbounded ones (planes, complements) are kept beside it and tested on every
 //! ray. Scenes of a few solids skip the tree: a short list is faster to scan.
 

@@ -151,7 +151,7 @@ fn leaf_range(code: u32) -> std::ops::Range<usize> {
 /// What a closest-hit traversal asks of the primitives: a trait rather than a closure,
 /// so that the test of a primitive can be `#[inline(always)]` into the traversal (a
 /// closure's body cannot be marked so, and the compiler left the triangle test out of
-/// line, where it missed the traversal's run-time instruction set: `dispatch.rs`).
+/// line, where it missed the traversal's run-time instruction set: `simd.rs`).
 pub(crate) trait PrimitiveTest {
     /// Tests primitive `i`: the new `tmax` (`f32` in the frame) if it found a nearer
     /// hit, `None` otherwise.
