@@ -47,18 +47,16 @@ const LEAF: u32 = 1 << 31;
 struct SlabRay {
     origin: Vec3A,
     inv: Vec3A,
-    negative: [bool; 3],
 }
 
 impl SlabRay {
     #[inline(always)]
     fn new(ray: &Ray32) -> Self {
-        // obvhs's `Ray::new` has inverted the direction already, by `safe_inverse`.
-        let d = ray.direction;
+        // obvhs's `Ray::new` has inverted the direction already, by `safe_inverse`
+        // (finite: a component below `f32::EPSILON` in size gives `±1 / EPSILON`).
         SlabRay {
             origin: ray.origin,
             inv: ray.inv_direction,
-            negative: [d.x < 0.0, d.y < 0.0, d.z < 0.0],
         }
     }
 }
@@ -90,15 +88,15 @@ fn child_entries(node: &CwBvhNode, ray: &SlabRay, t_max: f32) -> ([f32; 8], u32)
     let mut far = [t_max; 8];
     for axis in 0..3 {
         let (lo, hi) = planes[axis];
-        let (lo, hi) = if ray.negative[axis] {
-            (hi, lo)
-        } else {
-            (lo, hi)
-        };
         let (s, o) = (scale[axis], offset[axis]);
+        // Both planes' distances, then the nearer is the entry and the farther the
+        // exit: the same values as choosing the planes by the direction's sign (the
+        // scale has that sign, and no distance is NaN: the inverse is finite), with
+        // no branch, so the eight slots and both planes are one vector each.
         for c in 0..8 {
-            near[c] = max(near[c], f32::from(lo[c]) * s + o);
-            far[c] = min(far[c], f32::from(hi[c]) * s + o);
+            let (t_lo, t_hi) = (f32::from(lo[c]) * s + o, f32::from(hi[c]) * s + o);
+            near[c] = max(near[c], min(t_lo, t_hi));
+            far[c] = min(far[c], max(t_lo, t_hi));
         }
     }
     let mut mask = 0u32;
