@@ -27,7 +27,7 @@
 use obvhs::cwbvh::CwBvh;
 use obvhs::cwbvh::node::CwBvhNode;
 use obvhs::ray::Ray as Ray32;
-use rt_math::Vec3A;
+use rt_math::{Vec3A, Vec4};
 
 /// The deepest tree traversed here (nested calls, one per few levels, take what the
 /// stack cannot hold); deeper trees are traversed as a BVH2.
@@ -61,16 +61,6 @@ impl SlabRay {
     }
 }
 
-#[inline(always)]
-fn max(a: f32, b: f32) -> f32 {
-    if a > b { a } else { b }
-}
-
-#[inline(always)]
-fn min(a: f32, b: f32) -> f32 {
-    if a < b { a } else { b }
-}
-
 /// The ray's entry distances into the eight child boxes of `node` within `[0, t_max]`,
 /// and the mask of the slots it hits (empty slots never are).
 #[inline(always)]
@@ -84,26 +74,33 @@ fn child_entries(node: &CwBvhNode, ray: &SlabRay, t_max: f32) -> ([f32; 8], u32)
         (&node.child_min_y, &node.child_max_y),
         (&node.child_min_z, &node.child_max_z),
     ];
-    let mut near = [0.0f32; 8];
-    let mut far = [t_max; 8];
+    // Slots 0-3 and 4-7 as two 4-lane vectors (glam's `Vec4`: SSE2 in the baseline
+    // build, fused to 8 lanes in the AVX2 copy), whose compare gives the hit mask
+    // by one `movmskps` a half.
+    let mut near = [Vec4::ZERO; 2];
+    let mut far = [Vec4::splat(t_max); 2];
+    let half = |bytes: &[u8; 8], h: usize| {
+        Vec4::from_array(std::array::from_fn(|k| f32::from(bytes[4 * h + k])))
+    };
     for axis in 0..3 {
         let (lo, hi) = planes[axis];
-        let (s, o) = (scale[axis], offset[axis]);
+        let (s, o) = (Vec4::splat(scale[axis]), Vec4::splat(offset[axis]));
         // Both planes' distances, then the nearer is the entry and the farther the
         // exit: the same values as choosing the planes by the direction's sign (the
         // scale has that sign, and no distance is NaN: the inverse is finite), with
-        // no branch, so the eight slots and both planes are one vector each.
-        for c in 0..8 {
-            let (t_lo, t_hi) = (f32::from(lo[c]) * s + o, f32::from(hi[c]) * s + o);
-            near[c] = max(near[c], min(t_lo, t_hi));
-            far[c] = min(far[c], max(t_lo, t_hi));
+        // no branch. `max` and `min` are `maxps` and `minps`, which pick as the
+        // comparisons `a > b` and `a < b` do.
+        for h in 0..2 {
+            let (t_lo, t_hi) = (half(lo, h) * s + o, half(hi, h) * s + o);
+            near[h] = near[h].max(t_lo.min(t_hi));
+            far[h] = far[h].min(t_lo.max(t_hi));
         }
     }
-    let mut mask = 0u32;
-    for c in 0..8 {
-        mask |= u32::from(near[c] <= far[c]) << c;
-    }
-    (near, mask & nonempty_slots(node))
+    let mask = near[0].cmple(far[0]).bitmask() | near[1].cmple(far[1]).bitmask() << 4;
+    let mut entries = [0.0f32; 8];
+    entries[..4].copy_from_slice(&near[0].to_array());
+    entries[4..].copy_from_slice(&near[1].to_array());
+    (entries, mask & nonempty_slots(node))
 }
 
 /// The mask of a node's non-empty child slots (non-zero `child_meta` bytes), without
