@@ -58,14 +58,7 @@ fn export(mesh: &Mesh, dir: &Path) -> std::io::Result<()> {
             .for_each(|&v| put_u32(&mut bytes, v as u32));
     }
     std::fs::write(dir.join("mesh.bin"), bytes)?;
-    let bounds = mesh.bounds();
-    let (lo, hi) = (bounds.min, bounds.max);
-    let c = bounds.center();
-    let r = 0.5 * (hi - lo).length();
-    for (name, rays) in [
-        ("camera", rays::camera_rays(c, r)),
-        ("incoherent", rays::incoherent_rays(lo, hi, c, r)),
-    ] {
+    for (name, rays) in rays::sets_for(mesh) {
         let mut bytes = Vec::with_capacity(4 + 24 * rays.len());
         put_u32(&mut bytes, rays.len() as u32);
         for ray in &rays {

@@ -39,7 +39,6 @@ use std::time::{Duration, Instant};
 
 #[path = "common/rays.rs"]
 mod rays;
-use rays::{camera_rays, incoherent_rays};
 
 /// A traversal under test: traces one ray, returns whether it hit.
 type Trace<'a> = &'a (dyn Fn(&Ray) -> bool + Sync);
@@ -231,14 +230,7 @@ fn main() {
     // Our traversal over obvhs's tree, to tell the builders' trees apart.
     let ploc_mesh = ploc_mesh.expect("built above");
 
-    let bounds = mesh.bounds();
-    let (lo, hi) = (bounds.min, bounds.max);
-    let c = bounds.center();
-    let r = 0.5 * (hi - lo).length();
-    let sets = [
-        ("camera", camera_rays(c, r)),
-        ("incoherent", incoherent_rays(lo, hi, c, r)),
-    ];
+    let sets = rays::sets_for(mesh);
 
     // The baseline: obvhs's CWBVH over f32 triangles, its bare triangle test.
     let mut tris: Vec<Triangle> = (0..n)

@@ -24,14 +24,7 @@ fn bunny() -> Mesh {
 #[test]
 fn the_benchmark_rays_hit_what_a_brute_force_hits() {
     let mesh = bunny();
-    let bounds = mesh.bounds();
-    let (lo, hi) = (bounds.min, bounds.max);
-    let c = bounds.center();
-    let r = 0.5 * (hi - lo).length();
-    for (name, rays) in [
-        ("camera", rays::camera_rays(c, r)),
-        ("incoherent", rays::incoherent_rays(lo, hi, c, r)),
-    ] {
+    for (name, rays) in rays::sets_for(&mesh) {
         let mut hits = 0;
         for ray in rays.iter().step_by(256) {
             let bvh = mesh.closest_triangle(ray, 0.0, f64::INFINITY);

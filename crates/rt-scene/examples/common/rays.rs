@@ -9,6 +9,7 @@
 //! - incoherent: 1,048,576 rays from points uniform on the sphere of radius `1.5 r`
 //!   around `c`, each aimed at a uniform random point in the box.
 
+use rt_geom::Mesh;
 use rt_math::{DVec3, Ray};
 
 /// A small, fast, seeded generator (SplitMix64), so the ray sets are the same on
@@ -26,7 +27,7 @@ impl SplitMix {
 }
 
 /// The camera set for a mesh whose box has centre `c` and half-diagonal `r`.
-pub(crate) fn camera_rays(c: DVec3, r: f64) -> Vec<Ray> {
+fn camera_rays(c: DVec3, r: f64) -> Vec<Ray> {
     let (w, h) = (1024u32, 1024u32);
     let eye = c + DVec3::new(0.35, 0.25, 1.0).normalize() * 0.75 * r / 20f64.to_radians().sin();
     let forward = (c - eye).normalize();
@@ -46,7 +47,7 @@ pub(crate) fn camera_rays(c: DVec3, r: f64) -> Vec<Ray> {
 
 /// The incoherent set for a mesh whose box runs from `lo` to `hi` (centre `c`,
 /// half-diagonal `r`).
-pub(crate) fn incoherent_rays(lo: DVec3, hi: DVec3, c: DVec3, r: f64) -> Vec<Ray> {
+fn incoherent_rays(lo: DVec3, hi: DVec3, c: DVec3, r: f64) -> Vec<Ray> {
     let mut rng = SplitMix(0x005e_ed0f_2026);
     (0..1 << 20)
         .map(|_| {
@@ -59,4 +60,17 @@ pub(crate) fn incoherent_rays(lo: DVec3, hi: DVec3, c: DVec3, r: f64) -> Vec<Ray
             Ray::new(origin, (target - origin).normalize())
         })
         .collect()
+}
+
+/// Both sets for `mesh`, named: the camera set, then the incoherent one, from the
+/// mesh's bounding box.
+pub(crate) fn sets_for(mesh: &Mesh) -> [(&'static str, Vec<Ray>); 2] {
+    let bounds = mesh.bounds();
+    let (lo, hi) = (bounds.min, bounds.max);
+    let c = bounds.center();
+    let r = 0.5 * (hi - lo).length();
+    [
+        ("camera", camera_rays(c, r)),
+        ("incoherent", incoherent_rays(lo, hi, c, r)),
+    ]
 }
