@@ -118,8 +118,11 @@ impl WatertightRay {
         let v = ax * cy - ay * cx;
         let w = bx * ay - by * ax;
         // Two edge functions of opposite strict signs: a miss whatever the ties. (The
-        // common case, decided without the tie rule.)
-        if (u < 0.0 || v < 0.0 || w < 0.0) && (u > 0.0 || v > 0.0 || w > 0.0) {
+        // common case, decided without the tie rule.) Non-short-circuit `|` and `&`:
+        // one branch, not one per comparison, as the signs are unpredictable.
+        let negative = (u < 0.0) | (v < 0.0) | (w < 0.0);
+        let positive = (u > 0.0) | (v > 0.0) | (w > 0.0);
+        if negative & positive {
             return None;
         }
         if u == 0.0 || v == 0.0 || w == 0.0 {
