@@ -13,7 +13,10 @@
 //!   chunks of 1,024 consecutive rays from an atomic counter, closest hit; prints a
 //!   line per set, `set NAME threads T mrays M hits H build_s B bytes_per_tri P` (the
 //!   median pass), and writes `DIR/rt-NAME.t`: each ray's hit distance as `f32`
-//!   (infinity for a miss), for the agreement check.
+//!   (infinity for a miss), for the agreement check. Then the same in packets of 8
+//!   consecutive rays (`Mesh::closest_triangles`), as set `NAME-8` with a last field
+//!   `differ_from_single D`, the rays whose distance is not the single ray's to the
+//!   bit (`DIR/rt-NAME-8.t`).
 //! - `embree_rays MODEL DIR check`: for every ray where rt's and Embree's answers
 //!   (`DIR/rt-NAME.t`, `DIR/embree-NAME.t`) differ, by hit or miss or by more than
 //!   1e-4 relative in `t`, an `f64` brute force over every triangle (the watertight
@@ -25,6 +28,7 @@ mod rays;
 #[path = "common/reference.rs"]
 mod reference;
 
+use rt_geom::mesh::PACKET;
 use rt_geom::{Mesh, MeshBuilder};
 use rt_math::{DVec3, Ray};
 use rt_scene::{ImportOptions, load_mesh};
@@ -89,7 +93,7 @@ fn read_rays(path: &Path) -> Vec<Ray> {
 
 /// One pass over `rays` on `threads` threads pulling chunks from a counter; the hit
 /// distances go into `t`.
-fn pass(mesh: &Mesh, rays: &[Ray], threads: usize, t: &mut [f32]) -> f64 {
+fn pass(mesh: &Mesh, rays: &[Ray], threads: usize, packets: bool, t: &mut [f32]) -> f64 {
     let next = AtomicUsize::new(0);
     let chunks: Vec<std::sync::Mutex<&mut [f32]>> =
         t.chunks_mut(CHUNK).map(std::sync::Mutex::new).collect();
@@ -101,10 +105,24 @@ fn pass(mesh: &Mesh, rays: &[Ray], threads: usize, t: &mut [f32]) -> f64 {
                     let k = next.fetch_add(1, Ordering::Relaxed);
                     let Some(chunk) = chunks.get(k) else { break };
                     let mut out = chunk.lock().unwrap();
-                    for (slot, ray) in out.iter_mut().zip(&rays[k * CHUNK..]) {
-                        *slot = mesh
-                            .closest_hit(ray, 0.0, f64::INFINITY)
-                            .map_or(f32::INFINITY, |h| h.t as f32);
+                    let rays = &rays[k * CHUNK..(k * CHUNK + out.len())];
+                    if packets {
+                        // The hit records too, as for single rays below.
+                        let mut found = [None; PACKET];
+                        for (slots, rays) in out.chunks_mut(PACKET).zip(rays.chunks(PACKET)) {
+                            let found = &mut found[..rays.len()];
+                            mesh.closest_triangles(rays, 0.0, f64::INFINITY, found);
+                            for ((slot, ray), hit) in slots.iter_mut().zip(rays).zip(&*found) {
+                                *slot = hit
+                                    .map_or(f32::INFINITY, |h| mesh.hit_record(ray, &h).t as f32);
+                            }
+                        }
+                    } else {
+                        for (slot, ray) in out.iter_mut().zip(rays) {
+                            *slot = mesh
+                                .closest_hit(ray, 0.0, f64::INFINITY)
+                                .map_or(f32::INFINITY, |h| h.t as f32);
+                        }
                     }
                 }
             });
@@ -157,18 +175,33 @@ fn main() {
             let build = median(builds);
             for name in SETS {
                 let rays = read_rays(&dir.join(format!("{name}.rays")));
-                let mut t = vec![0f32; rays.len()];
-                let times: Vec<f64> = (0..PASSES)
-                    .map(|_| pass(&mesh, &rays, threads, &mut t))
-                    .collect();
-                let hits = t.iter().filter(|t| t.is_finite()).count();
-                let mrays = rays.len() as f64 / median(times) / 1e6;
-                println!(
-                    "set {name} threads {threads} mrays {mrays:.3} hits {hits} build_s {build:.4} bytes_per_tri {per_tri:.1}"
-                );
-                let bytes: Vec<u8> = t.iter().flat_map(|v| v.to_le_bytes()).collect();
-                let path = dir.join(format!("rt-{name}.t"));
-                std::fs::write(&path, bytes).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+                let mut single = Vec::new();
+                for packets in [false, true] {
+                    let mut t = vec![0f32; rays.len()];
+                    let times: Vec<f64> = (0..PASSES)
+                        .map(|_| pass(&mesh, &rays, threads, packets, &mut t))
+                        .collect();
+                    let hits = t.iter().filter(|t| t.is_finite()).count();
+                    let mrays = rays.len() as f64 / median(times) / 1e6;
+                    let (set, extra) = if packets {
+                        let differ = t
+                            .iter()
+                            .zip(&single)
+                            .filter(|(a, b): &(&f32, &f32)| a.to_bits() != b.to_bits())
+                            .count();
+                        (format!("{name}-8"), format!(" differ_from_single {differ}"))
+                    } else {
+                        (name.to_string(), String::new())
+                    };
+                    println!(
+                        "set {set} threads {threads} mrays {mrays:.3} hits {hits} build_s {build:.4} bytes_per_tri {per_tri:.1}{extra}"
+                    );
+                    let bytes: Vec<u8> = t.iter().flat_map(|v| v.to_le_bytes()).collect();
+                    let path = dir.join(format!("rt-{set}.t"));
+                    std::fs::write(&path, bytes)
+                        .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+                    single = t;
+                }
             }
         }
         "check" => check(&mesh, &dir),

@@ -40,6 +40,7 @@
 
 use super::round::{f32_down, f32_up};
 use super::sah::{Box32, Prim};
+use super::wide::PACKET;
 use crate::Aabb;
 use obvhs::aabb::Aabb as Aabb32;
 use obvhs::bvh2::Bvh2;
@@ -48,7 +49,7 @@ use obvhs::cwbvh::CwBvh;
 use obvhs::cwbvh::bvh2_to_cwbvh::bvh2_to_cwbvh;
 use obvhs::ploc::{PlocBuilder, PlocSearchDistance, SortPrecision};
 use obvhs::ray::{Ray as Ray32, RayHit};
-use rt_math::{DVec3, Ray};
+use rt_math::{DVec3, Ray, Vec3A};
 
 /// Padding of every primitive box, in the unit frame.
 pub(crate) const PAD: f64 = 1e-5;
@@ -174,6 +175,69 @@ impl<T: ClosestTest> super::wide::PrimitiveTest for InFrame<'_, T> {
     #[inline(always)]
     fn prefetch(&self, i: usize) {
         self.test.prefetch(i);
+    }
+}
+
+/// What [`Bvh::closest_hit_packet`] asks of the primitives: [`ClosestTest`] for a
+/// packet of rays, with each primitive loaded once for the rays that test it.
+pub(crate) trait PacketClosestTest {
+    /// A primitive's data.
+    type Prim;
+
+    /// Loads primitive `i`.
+    fn load(&self, i: usize) -> Self::Prim;
+
+    /// Tests primitive `i` (loaded as `prim`) against ray `r` of the packet for a hit
+    /// nearer than `t_far`: its `t` if it found one.
+    fn test(&mut self, r: usize, prim: &Self::Prim, i: usize, t_far: f64) -> Option<f64>;
+
+    /// Primitive `i` will soon be tested: a chance to prefetch its data.
+    #[inline(always)]
+    fn prefetch(&self, _i: usize) {}
+}
+
+/// A [`PacketClosestTest`] seen from the frame: per ray, the best `t` so far and the
+/// segment that maps it to `τ`.
+struct PacketInFrame<'a, T> {
+    test: &'a mut T,
+    t_far: [f64; PACKET],
+    segments: &'a [Option<Segment>; PACKET],
+}
+
+impl<T: PacketClosestTest> super::wide::PacketTest for &mut PacketInFrame<'_, T> {
+    type Prim = T::Prim;
+
+    #[inline(always)]
+    fn load(&self, i: usize) -> T::Prim {
+        self.test.load(i)
+    }
+
+    #[inline(always)]
+    fn test(&mut self, r: usize, prim: &T::Prim, i: usize) -> Option<f32> {
+        let t = self.test.test(r, prim, i, self.t_far[r])?;
+        self.t_far[r] = t;
+        // Only active rays are tested, and each has its segment.
+        let tau = self.segments[r].as_ref()?.tau_up(t);
+        (tau != f32::INFINITY).then_some(tau)
+    }
+
+    #[inline(always)]
+    fn prefetch(&self, i: usize) {
+        self.test.prefetch(i);
+    }
+}
+
+/// One ray of a packet as a [`ClosestTest`], for the rays a packet cannot take.
+struct OneOfPacket<'a, T> {
+    test: &'a mut T,
+    r: usize,
+}
+
+impl<T: PacketClosestTest> ClosestTest for OneOfPacket<'_, T> {
+    #[inline(always)]
+    fn test(&mut self, i: usize, t_far: f64) -> Option<f64> {
+        let prim = self.test.load(i);
+        self.test.test(self.r, &prim, i, t_far)
     }
 }
 
@@ -370,6 +434,53 @@ impl Bvh {
                 }
             }
         }
+    }
+
+    /// Closest-hit traversal of up to [`PACKET`] rays together (see
+    /// `wide::closest_hit_packet`): for each ray `r` of `rays`, what
+    /// [`Bvh::closest_hit`] does, with `test.test(r, ..)` for its primitives. Rays
+    /// the packet cannot take (a tree traversed as a BVH2, an origin too far for the
+    /// frame) are traced one by one.
+    #[inline(always)]
+    pub(crate) fn closest_hit_packet(
+        &self,
+        rays: &[Ray],
+        t_min: f64,
+        t_max: f64,
+        test: &mut impl PacketClosestTest,
+    ) {
+        debug_assert!(rays.len() <= PACKET);
+        let Tree::Cw(tree) = &self.tree else {
+            for (r, ray) in rays.iter().enumerate() {
+                self.closest_hit(ray, t_min, t_max, OneOfPacket { test, r });
+            }
+            return;
+        };
+        let mut segments: [Option<Segment>; PACKET] = Default::default();
+        let mut active = 0u32;
+        for (r, ray) in rays.iter().enumerate() {
+            match self.segment(ray, t_min, t_max) {
+                Ok(None) => {}
+                Ok(Some(segment)) => {
+                    segments[r] = Some(segment);
+                    active |= 1 << r;
+                }
+                Err(()) => self.closest_hit(ray, t_min, t_max, OneOfPacket { test, r }),
+            }
+        }
+        if active == 0 {
+            return;
+        }
+        let frame_rays: [Ray32; PACKET] = std::array::from_fn(|r| match &segments[r] {
+            Some(segment) => segment.ray,
+            None => Ray32::new(Vec3A::ZERO, Vec3A::X, 0.0, 0.0),
+        });
+        let mut frame = PacketInFrame {
+            test,
+            t_far: [t_max; PACKET],
+            segments: &segments,
+        };
+        super::wide::closest_hit_packet(tree, &frame_rays, active, &mut frame);
     }
 
     /// Any-hit traversal (shadow rays): stops at the first primitive `test` accepts.

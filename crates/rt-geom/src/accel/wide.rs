@@ -27,7 +27,7 @@
 use obvhs::cwbvh::CwBvh;
 use obvhs::cwbvh::node::CwBvhNode;
 use obvhs::ray::Ray as Ray32;
-use rt_math::{Vec3A, Vec4};
+use rt_math::{BVec4A, Vec3A, Vec4};
 
 /// The deepest tree traversed here (nested calls, one per few levels, take what the
 /// stack cannot hold); deeper trees are traversed as a BVH2.
@@ -61,42 +61,75 @@ impl SlabRay {
     }
 }
 
+/// A node's eight child boxes, dequantised to the frame's `f32` as two 4-lane halves
+/// (slots 0-3 and 4-7) of the quantised planes `q` per axis, and the node's low
+/// corner and per-axis scale: a plane lies at `p + scale * q`.
+struct ChildPlanes {
+    lo: [[Vec4; 2]; 3],
+    hi: [[Vec4; 2]; 3],
+    p: Vec3A,
+    extent: Vec3A,
+}
+
+impl ChildPlanes {
+    #[inline(always)]
+    fn of(node: &CwBvhNode) -> Self {
+        let [ex, ey, ez] = node.e.map(|e| f32::from_bits(u32::from(e) << 23));
+        let half = |bytes: &[u8; 8], h: usize| {
+            Vec4::from_array(std::array::from_fn(|k| f32::from(bytes[4 * h + k])))
+        };
+        let both = |bytes: &[u8; 8]| [half(bytes, 0), half(bytes, 1)];
+        ChildPlanes {
+            lo: [
+                both(&node.child_min_x),
+                both(&node.child_min_y),
+                both(&node.child_min_z),
+            ],
+            hi: [
+                both(&node.child_max_x),
+                both(&node.child_max_y),
+                both(&node.child_max_z),
+            ],
+            p: Vec3A::from(node.p),
+            extent: Vec3A::new(ex, ey, ez),
+        }
+    }
+
+    /// The ray's entry distances into the eight boxes within `[0, t_max]`, as two
+    /// halves, and the mask of the slots it hits (empty slots included: the caller
+    /// masks them).
+    #[inline(always)]
+    fn entries(&self, ray: &SlabRay, t_max: f32) -> ([Vec4; 2], [BVec4A; 2], u32) {
+        let scale = (self.extent * ray.inv).to_array();
+        let offset = ((self.p - ray.origin) * ray.inv).to_array();
+        // Slots 0-3 and 4-7 as two 4-lane vectors (glam's `Vec4`: SSE2 in the baseline
+        // build, fused to 8 lanes in the AVX2 copy), whose compare gives the hit mask
+        // by one `movmskps` a half.
+        let mut near = [Vec4::ZERO; 2];
+        let mut far = [Vec4::splat(t_max); 2];
+        for axis in 0..3 {
+            let (s, o) = (Vec4::splat(scale[axis]), Vec4::splat(offset[axis]));
+            // Both planes' distances, then the nearer is the entry and the farther the
+            // exit: the same values as choosing the planes by the direction's sign (the
+            // scale has that sign, and no distance is NaN: the inverse is finite), with
+            // no branch. `max` and `min` are `maxps` and `minps`, which pick as the
+            // comparisons `a > b` and `a < b` do.
+            for h in 0..2 {
+                let (t_lo, t_hi) = (self.lo[axis][h] * s + o, self.hi[axis][h] * s + o);
+                near[h] = near[h].max(t_lo.min(t_hi));
+                far[h] = far[h].min(t_lo.max(t_hi));
+            }
+        }
+        let lanes = [near[0].cmple(far[0]), near[1].cmple(far[1])];
+        (near, lanes, lanes[0].bitmask() | lanes[1].bitmask() << 4)
+    }
+}
+
 /// The ray's entry distances into the eight child boxes of `node` within `[0, t_max]`,
 /// and the mask of the slots it hits (empty slots never are).
 #[inline(always)]
 fn child_entries(node: &CwBvhNode, ray: &SlabRay, t_max: f32) -> ([f32; 8], u32) {
-    let [ex, ey, ez] = node.e.map(|e| f32::from_bits(u32::from(e) << 23));
-    let extent = Vec3A::new(ex, ey, ez);
-    let scale = (extent * ray.inv).to_array();
-    let offset = ((Vec3A::from(node.p) - ray.origin) * ray.inv).to_array();
-    let planes = [
-        (&node.child_min_x, &node.child_max_x),
-        (&node.child_min_y, &node.child_max_y),
-        (&node.child_min_z, &node.child_max_z),
-    ];
-    // Slots 0-3 and 4-7 as two 4-lane vectors (glam's `Vec4`: SSE2 in the baseline
-    // build, fused to 8 lanes in the AVX2 copy), whose compare gives the hit mask
-    // by one `movmskps` a half.
-    let mut near = [Vec4::ZERO; 2];
-    let mut far = [Vec4::splat(t_max); 2];
-    let half = |bytes: &[u8; 8], h: usize| {
-        Vec4::from_array(std::array::from_fn(|k| f32::from(bytes[4 * h + k])))
-    };
-    for axis in 0..3 {
-        let (lo, hi) = planes[axis];
-        let (s, o) = (Vec4::splat(scale[axis]), Vec4::splat(offset[axis]));
-        // Both planes' distances, then the nearer is the entry and the farther the
-        // exit: the same values as choosing the planes by the direction's sign (the
-        // scale has that sign, and no distance is NaN: the inverse is finite), with
-        // no branch. `max` and `min` are `maxps` and `minps`, which pick as the
-        // comparisons `a > b` and `a < b` do.
-        for h in 0..2 {
-            let (t_lo, t_hi) = (half(lo, h) * s + o, half(hi, h) * s + o);
-            near[h] = near[h].max(t_lo.min(t_hi));
-            far[h] = far[h].min(t_lo.max(t_hi));
-        }
-    }
-    let mask = near[0].cmple(far[0]).bitmask() | near[1].cmple(far[1]).bitmask() << 4;
+    let (near, _, mask) = ChildPlanes::of(node).entries(ray, t_max);
     let mut entries = [0.0f32; 8];
     entries[..4].copy_from_slice(&near[0].to_array());
     entries[4..].copy_from_slice(&near[1].to_array());
@@ -228,6 +261,195 @@ fn closest_from(
                         t: entries[c],
                     };
                     // Its memory is fetched while nearer children are worked on.
+                    if entry.code & LEAF == 0 {
+                        prefetch_node(bvh, entry.code);
+                    } else {
+                        test.prefetch(leaf_range(entry.code).start);
+                    }
+                    let mut j = top;
+                    while j > base && stack[j - 1].t < entry.t {
+                        stack[j] = stack[j - 1];
+                        j -= 1;
+                    }
+                    stack[j] = entry;
+                    top += 1;
+                }
+            }
+        }
+        if top == 0 {
+            return;
+        }
+        top -= 1;
+        current = stack[top];
+    }
+}
+
+/// The most rays traced together by a packet query (`Mesh::closest_triangles`).
+pub const PACKET: usize = 8;
+
+/// What a packet traversal asks of the primitives: a leaf's primitive is loaded once
+/// ([`PacketTest::load`]) and tested against each ray of the packet that reaches it.
+pub(crate) trait PacketTest {
+    /// A primitive's data, loaded once for all the rays that test it.
+    type Prim;
+
+    /// Loads primitive `i`.
+    fn load(&self, i: usize) -> Self::Prim;
+
+    /// Tests primitive `i` (loaded as `prim`) against ray `r` of the packet: the ray's
+    /// new `tmax` if it found a nearer hit, `None` otherwise.
+    fn test(&mut self, r: usize, prim: &Self::Prim, i: usize) -> Option<f32>;
+
+    /// Primitive `i` will soon be tested: a chance to prefetch its data.
+    #[inline(always)]
+    fn prefetch(&self, _i: usize) {}
+}
+
+/// A stack entry of the packet traversal: a node or leaf code (as [`Entry`]), the
+/// rays of the packet that hit its box, and the nearest of their entry distances.
+#[derive(Clone, Copy, Default)]
+struct PacketEntry {
+    code: u32,
+    rays: u32,
+    t: f32,
+}
+
+/// The transpose of an 8 x 8 bit matrix held row by row in the bytes of `x` (bit
+/// `8 i + j` goes to bit `8 j + i`), by three rounds of swapping blocks (Warren,
+/// "Hacker's Delight", 2nd ed., 2013, §7-3).
+#[inline(always)]
+fn transpose8(mut x: u64) -> u64 {
+    let t = (x ^ (x >> 7)) & 0x00aa_00aa_00aa_00aa;
+    x ^= t ^ (t << 7);
+    let t = (x ^ (x >> 14)) & 0x0000_cccc_0000_cccc;
+    x ^= t ^ (t << 14);
+    let t = (x ^ (x >> 28)) & 0x0000_0000_f0f0_f0f0;
+    x ^= t ^ (t << 28);
+    x
+}
+
+/// Closest-hit traversal of up to [`PACKET`] rays together: the rays of `active`
+/// (bit `r` for `rays[r]`). Each node is fetched and dequantised once for all of
+/// them, and each ray tests it as [`closest_hit`] would; a child is visited by the
+/// rays that hit it, nearest first by the nearest of their entries, and a ray leaves
+/// an entry once its best hit is nearer than the entry's distance. Every ray tests
+/// every primitive whose box it reaches before its best hit, as [`closest_hit`] does,
+/// so the answers are the same where the test's answer does not depend on the order
+/// primitives are tested in.
+#[inline(always)]
+pub(crate) fn closest_hit_packet(
+    bvh: &CwBvh,
+    rays: &[Ray32; PACKET],
+    active: u32,
+    mut test: impl PacketTest,
+) {
+    if bvh.nodes.is_empty() || active == 0 {
+        return;
+    }
+    let slabs: [SlabRay; PACKET] = std::array::from_fn(|r| SlabRay::new(&rays[r]));
+    let mut t_max: [f32; PACKET] = std::array::from_fn(|r| rays[r].tmax);
+    let root = PacketEntry {
+        code: 0,
+        rays: active,
+        t: 0.0,
+    };
+    packet_from(bvh, &slabs, root, &mut t_max, &mut test);
+}
+
+/// [`packet_from`] called for a subtree the stack cannot hold (see
+/// [`closest_nested`]).
+#[inline(never)]
+fn packet_nested(
+    bvh: &CwBvh,
+    slabs: &[SlabRay; PACKET],
+    root: PacketEntry,
+    t_max: &mut [f32; PACKET],
+    test: &mut impl PacketTest,
+) {
+    packet_from(bvh, slabs, root, t_max, test);
+}
+
+/// The rays of `rays` whose best hit is not nearer than `t`.
+#[inline(always)]
+fn still_open(t_max: &[f32; PACKET], rays: u32, t: f32) -> u32 {
+    let t = Vec4::splat(t);
+    let lo = Vec4::from_slice(&t_max[..4]).cmpge(t).bitmask();
+    let hi = Vec4::from_slice(&t_max[4..]).cmpge(t).bitmask();
+    rays & (lo | hi << 4)
+}
+
+/// [`closest_hit_packet`] below `root`.
+#[inline(always)]
+fn packet_from(
+    bvh: &CwBvh,
+    slabs: &[SlabRay; PACKET],
+    root: PacketEntry,
+    t_max: &mut [f32; PACKET],
+    test: &mut impl PacketTest,
+) {
+    let mut stack = [PacketEntry::default(); STACK];
+    let mut top = 0usize;
+    let mut current = root;
+    loop {
+        let open = still_open(t_max, current.rays, current.t);
+        if open != 0 {
+            if current.code & LEAF != 0 {
+                for i in leaf_range(current.code) {
+                    let prim = test.load(i);
+                    let mut rays = open;
+                    while rays != 0 {
+                        let r = rays.trailing_zeros() as usize;
+                        rays &= rays - 1;
+                        if let Some(t) = test.test(r, &prim, i) {
+                            t_max[r] = t;
+                        }
+                    }
+                }
+            } else if top + 8 > STACK {
+                let entry = PacketEntry {
+                    rays: open,
+                    ..current
+                };
+                packet_nested(bvh, slabs, entry, t_max, test);
+            } else {
+                let node = &bvh.nodes[current.code as usize];
+                let planes = ChildPlanes::of(node);
+                let nonempty = nonempty_slots(node);
+                // Per ray, which children it hits (byte `r` of `hits`), and per child
+                // the nearest entry of the rays that hit it.
+                let mut hits = 0u64;
+                let mut nearest = [Vec4::INFINITY; 2];
+                let mut rays = open;
+                while rays != 0 {
+                    let r = rays.trailing_zeros() as usize;
+                    rays &= rays - 1;
+                    let (near, lanes, mask) = planes.entries(&slabs[r], t_max[r]);
+                    hits |= u64::from(mask & nonempty) << (8 * r);
+                    // (An empty slot's lanes may be set; its distance is never read.)
+                    for h in 0..2 {
+                        nearest[h] =
+                            nearest[h].min(Vec4::select(lanes[h], near[h], Vec4::INFINITY));
+                    }
+                }
+                // Byte `c`: the rays that hit child `c`.
+                let by_child = transpose8(hits).to_le_bytes();
+                let mut entries = [0.0f32; 8];
+                entries[..4].copy_from_slice(&nearest[0].to_array());
+                entries[4..].copy_from_slice(&nearest[1].to_array());
+                // The children any ray hits: the OR of the bytes of `hits`.
+                let mut any = hits | hits >> 32;
+                any |= any >> 16;
+                any |= any >> 8;
+                let mut mask = (any & 0xff) as u32;
+                let base = top;
+                while mask != 0 {
+                    let c = mask.trailing_zeros() as usize;
+                    mask &= mask - 1;
+                    let entry = PacketEntry {
+                        code: child_code(node, c),
+                        rays: u32::from(by_child[c]),
+                        t: entries[c],
+                    };
                     if entry.code & LEAF == 0 {
                         prefetch_node(bvh, entry.code);
                     } else {

@@ -33,6 +33,7 @@ pub mod polyhedra;
 pub mod triangle;
 
 pub use crate::accel::bvh::BvhKind;
+pub use crate::accel::wide::PACKET;
 pub use arrays::{ArrayMesh, DegenerateFaces};
 pub use builder::{COMPACT_FROM, MeshBuilder, MeshError};
 
@@ -83,23 +84,106 @@ struct Nearest<F> {
     best: Option<TriangleHit>,
 }
 
+/// Tests triangle `i` (corners `a, b, c`) for a hit nearer than `t_far`, the distance
+/// of `best` (or the query's far end if there is none yet), and keeps it in `best`: its
+/// `t` if it is kept. A hit at exactly `t_far` is kept if `best` holds a triangle of a
+/// higher index: of the triangles at the nearest distance the lowest-numbered wins,
+/// whatever order the traversal tests them in (single rays and packets do differ).
+#[inline(always)]
+fn keep_nearer(
+    ray: &WatertightRay,
+    [a, b, c]: [DVec3; 3],
+    i: usize,
+    t_min: f64,
+    t_far: f64,
+    best: &mut Option<TriangleHit>,
+) -> Option<f64> {
+    let crossing = ray.intersect(a, b, c, t_min, t_far.next_up())?;
+    if crossing.t == t_far && best.is_none_or(|b| b.triangle < i) {
+        return None;
+    }
+    *best = Some(TriangleHit {
+        triangle: i,
+        t: crossing.t,
+        entering: crossing.entering,
+    });
+    Some(crossing.t)
+}
+
 impl<F: Fn(usize) -> [DVec3; 3]> crate::accel::bvh::ClosestTest for &mut Nearest<F> {
     #[inline(always)]
     fn test(&mut self, i: usize, t_far: f64) -> Option<f64> {
-        let [a, b, c] = (self.corners)(i);
-        let crossing = self.test.intersect(a, b, c, self.t_min, t_far)?;
-        self.best = Some(TriangleHit {
-            triangle: i,
-            t: crossing.t,
-            entering: crossing.entering,
-        });
-        Some(crossing.t)
+        keep_nearer(
+            &self.test,
+            (self.corners)(i),
+            i,
+            self.t_min,
+            t_far,
+            &mut self.best,
+        )
     }
 
     #[inline(always)]
     fn prefetch(&self, i: usize) {
         let (base, size) = self.hot;
         crate::accel::simd::prefetch(base.wrapping_add(i * size));
+    }
+}
+
+/// The triangle test of a packet query: [`Nearest`] for each ray of a packet.
+struct NearestPacket<F> {
+    tests: [WatertightRay; PACKET],
+    corners: F,
+    hot: (*const u8, usize),
+    t_min: f64,
+    best: [Option<TriangleHit>; PACKET],
+}
+
+impl<F: Fn(usize) -> [DVec3; 3]> crate::accel::bvh::PacketClosestTest for NearestPacket<F> {
+    type Prim = [DVec3; 3];
+
+    #[inline(always)]
+    fn load(&self, i: usize) -> [DVec3; 3] {
+        (self.corners)(i)
+    }
+
+    #[inline(always)]
+    fn test(&mut self, r: usize, prim: &[DVec3; 3], i: usize, t_far: f64) -> Option<f64> {
+        keep_nearer(
+            &self.tests[r],
+            *prim,
+            i,
+            self.t_min,
+            t_far,
+            &mut self.best[r],
+        )
+    }
+
+    #[inline(always)]
+    fn prefetch(&self, i: usize) {
+        let (base, size) = self.hot;
+        crate::accel::simd::prefetch(base.wrapping_add(i * size));
+    }
+}
+
+/// A packet query ([`Mesh::closest_triangles`]) for the copy compiled for the CPU.
+struct PacketQuery<'a> {
+    mesh: &'a Mesh,
+    rays: &'a [Ray],
+    t_min: f64,
+    t_max: f64,
+    out: &'a mut [Option<TriangleHit>],
+}
+
+impl crate::accel::simd::Kernel for PacketQuery<'_> {
+    type Output = ();
+
+    #[inline(always)]
+    fn run(self) {
+        for (rays, out) in self.rays.chunks(PACKET).zip(self.out.chunks_mut(PACKET)) {
+            self.mesh
+                .closest_packet_here(rays, self.t_min, self.t_max, out);
+        }
     }
 }
 
@@ -358,6 +442,34 @@ impl Mesh {
         })
     }
 
+    /// [`Mesh::closest_triangle`] for many rays: `out[k]` is the answer for `rays[k]`,
+    /// bit for bit. The rays are traced in packets of [`PACKET`] consecutive rays that
+    /// share each node's fetch and decoding, and each triangle's loads, which pays for
+    /// coherent rays (those of neighbouring pixels, or a hit's shadow rays towards
+    /// one light); incoherent rays gain little. Of triangles hit at exactly the same
+    /// distance, both report the lowest-numbered, so the order of the traversal does
+    /// not matter.
+    ///
+    /// # Panics
+    ///
+    /// If `out` is not as long as `rays`.
+    pub fn closest_triangles(
+        &self,
+        rays: &[Ray],
+        t_min: f64,
+        t_max: f64,
+        out: &mut [Option<TriangleHit>],
+    ) {
+        assert_eq!(rays.len(), out.len(), "one answer for each ray");
+        crate::accel::simd::run(PacketQuery {
+            mesh: self,
+            rays,
+            t_min,
+            t_max,
+            out,
+        });
+    }
+
     /// [`Mesh::closest_triangle`] in the build's baseline instruction set (or, inlined
     /// into `accel/simd.rs`, in the one the CPU was found to have).
     #[inline(always)]
@@ -388,6 +500,57 @@ impl Mesh {
         } else {
             self.closest_triangle_by(ray, t_min, t_max, |i| self.corners[i])
         }
+    }
+
+    /// [`Mesh::closest_triangles`] for one packet of at most [`PACKET`] rays, in the
+    /// build's baseline instruction set (or, inlined into `accel/simd.rs`, in the one
+    /// the CPU was found to have).
+    #[inline(always)]
+    fn closest_packet_here(
+        &self,
+        rays: &[Ray],
+        t_min: f64,
+        t_max: f64,
+        out: &mut [Option<TriangleHit>],
+    ) {
+        if self.convex.is_some() {
+            for (ray, out) in rays.iter().zip(out.iter_mut()) {
+                *out = self.closest_triangle_here(ray, t_min, t_max);
+            }
+        } else if self.corners.is_empty() {
+            self.closest_packet_by(rays, t_min, t_max, out, |i| self.indexed_corners(i));
+        } else {
+            self.closest_packet_by(rays, t_min, t_max, out, |i| self.corners[i]);
+        }
+    }
+
+    #[inline(always)]
+    fn closest_packet_by(
+        &self,
+        rays: &[Ray],
+        t_min: f64,
+        t_max: f64,
+        out: &mut [Option<TriangleHit>],
+        corners: impl Fn(usize) -> [DVec3; 3],
+    ) {
+        let hot = if self.corners.is_empty() {
+            (self.triangles.as_ptr().cast::<u8>(), size_of::<[u32; 3]>())
+        } else {
+            (self.corners.as_ptr().cast::<u8>(), size_of::<[DVec3; 3]>())
+        };
+        let mut nearest = NearestPacket {
+            tests: std::array::from_fn(|r| match rays.get(r) {
+                Some(ray) => WatertightRay::new(ray),
+                None => WatertightRay::new(&rays[0]),
+            }),
+            corners,
+            hot,
+            t_min,
+            best: [None; PACKET],
+        };
+        self.bvh
+            .closest_hit_packet(rays, t_min, t_max, &mut nearest);
+        out.copy_from_slice(&nearest.best[..rays.len()]);
     }
 
     #[inline(always)]
