@@ -23,6 +23,8 @@ struct Figure {
     hits: u64,
     build_s: f64,
     bytes_per_tri: f64,
+    /// rt's packets: the rays whose answer differs from the single ray's (0 when absent).
+    differ_from_single: u64,
 }
 
 fn parse(stdout: &str) -> Result<Vec<Figure>, String> {
@@ -49,6 +51,7 @@ fn parse(stdout: &str) -> Result<Vec<Figure>, String> {
                 hits: num("hits")? as u64,
                 build_s: num("build_s")?,
                 bytes_per_tri: num("bytes_per_tri")?,
+                differ_from_single: num("differ_from_single").unwrap_or(0.0) as u64,
             })
         })
         .collect()
@@ -152,17 +155,19 @@ pub(crate) fn bench_embree(
             .unwrap_or_else(|_| "?".into());
     println!(
         "closest hit, Mrays/s (median of {runs} interleaved runs, each the median of 5 passes); \
-         Embree {embree_version} rtcIntersect1 and rtcIntersect8, medium build quality, -O3 -march=native"
+         Embree {embree_version} rtcIntersect1 and rtcIntersect8, medium build quality, -O3 -march=native; \
+         rt8: Mesh::closest_triangles, packets of 8 consecutive rays"
     );
     println!(
-        "{:<24} {:>3} {:>8} {:>8} {:>8} {:>15} {:>10}{}",
+        "{:<24} {:>3} {:>8} {:>8} {:>8} {:>8} {:>10} {:>11}{}",
         "case",
         "thr",
         "rt",
         "Embree",
+        "rt8",
         "Embree8",
         "rt/Embree",
-        "rt/Embree8",
+        "rt8/Embree8",
         if baseline.is_some() {
             "     base   rt/base"
         } else {
@@ -186,8 +191,8 @@ pub(crate) fn bench_embree(
             }
         }
         // (set, threads) -> per-run figures of rt, Embree, Embree's packets, the
-        // baseline.
-        let mut figures: BTreeMap<(String, u32), [Vec<Figure>; 4]> = BTreeMap::new();
+        // baseline, rt's packets, the baseline's packets (rt's `NAME-8` sets).
+        let mut figures: BTreeMap<(String, u32), [Vec<Figure>; 6]> = BTreeMap::new();
         for r in 0..runs {
             for threads in [1u32, 2] {
                 let t = threads.to_string();
@@ -210,16 +215,29 @@ pub(crate) fn bench_embree(
                     order.reverse();
                 }
                 for (k, cmd) in order {
-                    for f in parse(&run(cmd)?)? {
+                    for mut f in parse(&run(cmd)?)? {
+                        let k = match f.set.strip_suffix("-8") {
+                            Some(set) => {
+                                if f.differ_from_single != 0 {
+                                    return Err(format!(
+                                        "{name} {set}: {} rays' packet answers differ from their single-ray answers",
+                                        f.differ_from_single
+                                    ));
+                                }
+                                f.set = set.to_string();
+                                if k == 0 { 4 } else { 5 }
+                            }
+                            None => k,
+                        };
                         figures.entry((f.set.clone(), f.threads)).or_default()[k].push(f);
                     }
                 }
             }
         }
-        for ((set, threads), [rt, e1, e8, base]) in &figures {
+        for ((set, threads), [rt, e1, e8, base, rt8, _]) in &figures {
             let m = |v: &[Figure]| median(v.iter().map(|f| f.mrays).collect());
-            let ratios = |theirs: &[Figure]| {
-                let r: Vec<f64> = rt
+            let ratios_of = |ours: &[Figure], theirs: &[Figure]| {
+                let r: Vec<f64> = ours
                     .iter()
                     .zip(theirs)
                     .map(|(a, b)| a.mrays / b.mrays)
@@ -228,20 +246,22 @@ pub(crate) fn bench_embree(
                 let hi = r.iter().copied().fold(0.0, f64::max);
                 format!("{lo:.2}-{hi:.2}")
             };
+            let ratios = |theirs: &[Figure]| ratios_of(rt, theirs);
             let base_columns = if base.is_empty() {
                 String::new()
             } else {
                 format!(" {:>8.2} {:>9}", m(base), ratios(base))
             };
             println!(
-                "{:<24} {:>3} {:>8.2} {:>8.2} {:>8.2} {:>15} {:>10}{base_columns}",
+                "{:<24} {:>3} {:>8.2} {:>8.2} {:>8.2} {:>8.2} {:>10} {:>11}{base_columns}",
                 format!("{name} {set}"),
                 threads,
                 m(rt),
                 m(e1),
+                m(rt8),
                 m(e8),
                 ratios(e1),
-                ratios(e8)
+                ratios_of(rt8, e8)
             );
             if rt[0].hits != e1[0].hits {
                 println!(
@@ -287,7 +307,7 @@ pub(crate) fn bench_embree(
         }
         for threads in [1u32, 2] {
             let key = ("camera".to_string(), threads);
-            if let Some([rt, e1, _, _]) = figures.get(&key) {
+            if let Some([rt, e1, ..]) = figures.get(&key) {
                 let b = |v: &[Figure]| median(v.iter().map(|f| f.build_s).collect());
                 builds.push(format!(
                     "{name} at {threads} thread(s): build rt {:.3} s, Embree {:.3} s; held bytes a triangle rt {:.1}, Embree {:.1}",
