@@ -453,6 +453,30 @@ impl Mesh {
     /// # Panics
     ///
     /// If `out` is not as long as `rays`.
+    ///
+    /// # Example
+    ///
+    /// A row of rays, as from neighbouring pixels, down onto a unit square:
+    /// ```
+    /// use rt_geom::MeshBuilder;
+    /// use rt_math::{DVec3, Ray};
+    ///
+    /// let mut b = MeshBuilder::new();
+    /// for (i, (x, y)) in [(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0)].into_iter().enumerate() {
+    ///     b.add_point(i, DVec3::new(x, y, 0.0)).unwrap();
+    /// }
+    /// b.add_quad([0, 1, 2, 3]).unwrap();
+    /// let mesh = b.build().unwrap();
+    /// let rays: Vec<Ray> = (0..20)
+    ///     .map(|k| Ray::new(DVec3::new(0.05 + 0.06 * k as f64, 0.5, 2.0), -DVec3::Z))
+    ///     .collect();
+    /// let mut hits = vec![None; rays.len()];
+    /// mesh.closest_triangles(&rays, 0.0, f64::INFINITY, &mut hits);
+    /// for (ray, hit) in rays.iter().zip(&hits) {
+    ///     assert_eq!(*hit, mesh.closest_triangle(ray, 0.0, f64::INFINITY));
+    /// }
+    /// assert_eq!(hits.iter().filter(|h| h.is_some()).count(), 16);
+    /// ```
     pub fn closest_triangles(
         &self,
         rays: &[Ray],
