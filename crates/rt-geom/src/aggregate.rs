@@ -7,6 +7,7 @@
 //! ray. Scenes of a few solids skip the tree: a short list is faster to scan.
 
 use crate::accel::bvh::{Bvh, BvhKind};
+use crate::accel::simd::Baseline;
 use crate::hit::NO_SOLID;
 use crate::{Aabb, Escape, Hit, Shape, Solid, Sphere, SurfaceTag};
 use rt_math::{DVec3, Ray};
@@ -326,7 +327,7 @@ impl Aggregate {
         let mut best: Option<Hit> = None;
         let mut t_far = t_max;
         if let Some(bvh) = &self.bvh {
-            bvh.closest_hit(ray, t_min, t_max, |i: usize, t_limit: f64| {
+            bvh.closest_hit(Baseline, ray, t_min, t_max, |i: usize, t_limit: f64| {
                 if i == skip {
                     return None;
                 }
@@ -423,7 +424,9 @@ impl Aggregate {
         let mut crosses =
             |i: usize, solid: &Solid| i != skip && solid.any_hit(ray, t_min, t_max, scratch);
         let bounded = match &self.bvh {
-            Some(bvh) => bvh.any_hit(ray, t_min, t_max, |i| crosses(i, &self.bounded[i])),
+            Some(bvh) => bvh.any_hit(Baseline, ray, t_min, t_max, |i| {
+                crosses(i, &self.bounded[i])
+            }),
             None if !self.bare_spheres => {
                 self.bounded.iter().enumerate().any(|(i, s)| crosses(i, s))
             }
@@ -499,7 +502,7 @@ impl Aggregate {
             }
         };
         let bounded = match &self.bvh {
-            Some(bvh) => bvh.any_hit(ray, lo, hi, |i| crosses(i, &self.bounded[i])),
+            Some(bvh) => bvh.any_hit(Baseline, ray, lo, hi, |i| crosses(i, &self.bounded[i])),
             None => self.bounded.iter().enumerate().any(|(i, s)| crosses(i, s)),
         };
         bounded || self.any_unbounded(&mut crosses)
@@ -610,7 +613,9 @@ impl Aggregate {
         match &self.bvh {
             Some(bvh) => {
                 let probe = Ray::new(point, DVec3::X);
-                bvh.for_each_candidate(&probe, 0.0, 0.0, |i| consider(i, &self.bounded[i]));
+                bvh.for_each_candidate(Baseline, &probe, 0.0, 0.0, |i| {
+                    consider(i, &self.bounded[i])
+                });
             }
             None => {
                 for (i, solid) in self.bounded.iter().enumerate() {

@@ -40,6 +40,7 @@
 
 use super::round::{f32_down, f32_up};
 use super::sah::{Box32, Prim};
+use super::simd::Isa;
 use super::wide::PACKET;
 use crate::Aabb;
 use obvhs::aabb::Aabb as Aabb32;
@@ -396,6 +397,7 @@ impl Bvh {
     #[inline(always)]
     pub(crate) fn closest_hit(
         &self,
+        isa: impl Isa,
         ray: &Ray,
         t_min: f64,
         t_max: f64,
@@ -406,6 +408,7 @@ impl Bvh {
             Ok(None) => {}
             Ok(Some(segment)) => match &self.tree {
                 Tree::Cw(t) => super::wide::closest_hit(
+                    isa,
                     t,
                     &segment.ray,
                     InFrame {
@@ -444,6 +447,7 @@ impl Bvh {
     #[inline(always)]
     pub(crate) fn closest_hit_packet(
         &self,
+        isa: impl Isa,
         rays: &[Ray],
         t_min: f64,
         t_max: f64,
@@ -452,7 +456,7 @@ impl Bvh {
         debug_assert!(rays.len() <= PACKET);
         let Tree::Cw(tree) = &self.tree else {
             for (r, ray) in rays.iter().enumerate() {
-                self.closest_hit(ray, t_min, t_max, OneOfPacket { test, r });
+                self.closest_hit(isa, ray, t_min, t_max, OneOfPacket { test, r });
             }
             return;
         };
@@ -465,7 +469,7 @@ impl Bvh {
                     segments[r] = Some(segment);
                     active |= 1 << r;
                 }
-                Err(()) => self.closest_hit(ray, t_min, t_max, OneOfPacket { test, r }),
+                Err(()) => self.closest_hit(isa, ray, t_min, t_max, OneOfPacket { test, r }),
             }
         }
         if active == 0 {
@@ -480,13 +484,14 @@ impl Bvh {
             t_far: [t_max; PACKET],
             segments: &segments,
         };
-        super::wide::closest_hit_packet(tree, &frame_rays, active, &mut frame);
+        super::wide::closest_hit_packet(isa, tree, &frame_rays, active, &mut frame);
     }
 
     /// Any-hit traversal (shadow rays): stops at the first primitive `test` accepts.
     #[inline(always)]
     pub(crate) fn any_hit(
         &self,
+        isa: impl Isa,
         ray: &Ray,
         t_min: f64,
         t_max: f64,
@@ -495,7 +500,7 @@ impl Bvh {
         match self.segment(ray, t_min, t_max) {
             Ok(None) => false,
             Ok(Some(segment)) => match &self.tree {
-                Tree::Cw(t) => super::wide::any_leaf(t, &segment.ray, test),
+                Tree::Cw(t) => super::wide::any_leaf(isa, t, &segment.ray, test),
                 Tree::Bin(t) => {
                     !t.ray_traverse_miss(
                         segment.ray,
@@ -514,6 +519,7 @@ impl Bvh {
     #[inline]
     pub(crate) fn for_each_candidate(
         &self,
+        isa: impl Isa,
         ray: &Ray,
         t_min: f64,
         t_max: f64,
@@ -523,7 +529,7 @@ impl Bvh {
             Ok(None) => {}
             Ok(Some(segment)) => match &self.tree {
                 Tree::Cw(t) => {
-                    super::wide::any_leaf(t, &segment.ray, |i| {
+                    super::wide::any_leaf(isa, t, &segment.ray, |i| {
                         visit(i);
                         false
                     });

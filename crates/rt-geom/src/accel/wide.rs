@@ -24,10 +24,11 @@
 //! `f32::EPSILON` in size is inverted as `±1 / f32::EPSILON`), whose effect on the
 //! boxes the padding of [`super::bvh`] accounts for.
 
+use super::simd::Isa;
 use obvhs::cwbvh::CwBvh;
 use obvhs::cwbvh::node::CwBvhNode;
 use obvhs::ray::Ray as Ray32;
-use rt_math::{BVec4A, Vec3A, Vec4};
+use rt_math::{Vec3A, Vec4};
 
 /// The deepest tree traversed here (nested calls, one per few levels, take what the
 /// stack cannot hold); deeper trees are traversed as a BVH2.
@@ -61,79 +62,55 @@ impl SlabRay {
     }
 }
 
-/// A node's eight child boxes, dequantised to the frame's `f32` as two 4-lane halves
-/// (slots 0-3 and 4-7) of the quantised planes `q` per axis, and the node's low
-/// corner and per-axis scale: a plane lies at `p + scale * q`.
-struct ChildPlanes {
-    lo: [[Vec4; 2]; 3],
-    hi: [[Vec4; 2]; 3],
+/// A node's eight child boxes in the frame's `f32`, converted once for all the rays
+/// that test them: the quantised planes (in `I`'s layout), the node's low corner and
+/// per-axis scale (a plane lies at `p + scale * q`).
+struct ChildPlanes<I: Isa> {
+    q: I::Planes,
     p: Vec3A,
     extent: Vec3A,
 }
 
-impl ChildPlanes {
+impl<I: Isa> ChildPlanes<I> {
     #[inline(always)]
-    fn of(node: &CwBvhNode) -> Self {
+    fn of(isa: I, node: &CwBvhNode) -> Self {
         let [ex, ey, ez] = node.e.map(|e| f32::from_bits(u32::from(e) << 23));
-        let half = |bytes: &[u8; 8], h: usize| {
-            Vec4::from_array(std::array::from_fn(|k| f32::from(bytes[4 * h + k])))
-        };
-        let both = |bytes: &[u8; 8]| [half(bytes, 0), half(bytes, 1)];
+        let u = |bytes: &[u8; 8]| u64::from_le_bytes(*bytes);
         ChildPlanes {
-            lo: [
-                both(&node.child_min_x),
-                both(&node.child_min_y),
-                both(&node.child_min_z),
-            ],
-            hi: [
-                both(&node.child_max_x),
-                both(&node.child_max_y),
-                both(&node.child_max_z),
-            ],
+            q: isa.planes(
+                [
+                    u(&node.child_min_x),
+                    u(&node.child_min_y),
+                    u(&node.child_min_z),
+                ],
+                [
+                    u(&node.child_max_x),
+                    u(&node.child_max_y),
+                    u(&node.child_max_z),
+                ],
+            ),
             p: Vec3A::from(node.p),
             extent: Vec3A::new(ex, ey, ez),
         }
     }
 
-    /// The ray's entry distances into the eight boxes within `[0, t_max]`, as two
-    /// halves, and the mask of the slots it hits (empty slots included: the caller
-    /// masks them).
+    /// The ray's entry distances into the eight boxes within `[0, t_max]` (infinity
+    /// where it misses), and the mask of the slots it hits (empty slots included: the
+    /// caller masks them).
     #[inline(always)]
-    fn entries(&self, ray: &SlabRay, t_max: f32) -> ([Vec4; 2], [BVec4A; 2], u32) {
+    fn entries(&self, isa: I, ray: &SlabRay, t_max: f32) -> ([f32; 8], u32) {
         let scale = (self.extent * ray.inv).to_array();
         let offset = ((self.p - ray.origin) * ray.inv).to_array();
-        // Slots 0-3 and 4-7 as two 4-lane vectors (glam's `Vec4`: SSE2 in the baseline
-        // build, fused to 8 lanes in the AVX2 copy), whose compare gives the hit mask
-        // by one `movmskps` a half.
-        let mut near = [Vec4::ZERO; 2];
-        let mut far = [Vec4::splat(t_max); 2];
-        for axis in 0..3 {
-            let (s, o) = (Vec4::splat(scale[axis]), Vec4::splat(offset[axis]));
-            // Both planes' distances, then the nearer is the entry and the farther the
-            // exit: the same values as choosing the planes by the direction's sign (the
-            // scale has that sign, and no distance is NaN: the inverse is finite), with
-            // no branch. `max` and `min` are `maxps` and `minps`, which pick as the
-            // comparisons `a > b` and `a < b` do.
-            for h in 0..2 {
-                let (t_lo, t_hi) = (self.lo[axis][h] * s + o, self.hi[axis][h] * s + o);
-                near[h] = near[h].max(t_lo.min(t_hi));
-                far[h] = far[h].min(t_lo.max(t_hi));
-            }
-        }
-        let lanes = [near[0].cmple(far[0]), near[1].cmple(far[1])];
-        (near, lanes, lanes[0].bitmask() | lanes[1].bitmask() << 4)
+        isa.entries(&self.q, scale, offset, t_max)
     }
 }
 
 /// The ray's entry distances into the eight child boxes of `node` within `[0, t_max]`,
 /// and the mask of the slots it hits (empty slots never are).
 #[inline(always)]
-fn child_entries(node: &CwBvhNode, ray: &SlabRay, t_max: f32) -> ([f32; 8], u32) {
-    let (near, _, mask) = ChildPlanes::of(node).entries(ray, t_max);
-    let mut entries = [0.0f32; 8];
-    entries[..4].copy_from_slice(&near[0].to_array());
-    entries[4..].copy_from_slice(&near[1].to_array());
-    (entries, mask & nonempty_slots(node))
+fn child_entries(isa: impl Isa, node: &CwBvhNode, ray: &SlabRay, t_max: f32) -> ([f32; 8], u32) {
+    let (near, mask) = ChildPlanes::of(isa, node).entries(isa, ray, t_max);
+    (near, mask & nonempty_slots(node))
 }
 
 /// The mask of a node's non-empty child slots (non-zero `child_meta` bytes), without
@@ -200,10 +177,10 @@ impl<F: FnMut(usize) -> Option<f32>> PrimitiveTest for F {
 /// Closest-hit traversal: `test` tests each primitive whose box the ray reaches
 /// before the best hit so far.
 #[inline(always)]
-pub(crate) fn closest_hit(bvh: &CwBvh, ray: &Ray32, mut test: impl PrimitiveTest) {
+pub(crate) fn closest_hit(isa: impl Isa, bvh: &CwBvh, ray: &Ray32, mut test: impl PrimitiveTest) {
     if !bvh.nodes.is_empty() {
         let mut t_max = ray.tmax;
-        closest_from(bvh, &SlabRay::new(ray), 0, &mut t_max, &mut test);
+        closest_from(isa, bvh, &SlabRay::new(ray), 0, &mut t_max, &mut test);
     }
 }
 
@@ -216,18 +193,20 @@ const STACK: usize = 32;
 /// target features, see `dispatch.rs`) while the rare deep case recurses here.
 #[inline(never)]
 fn closest_nested(
+    isa: impl Isa,
     bvh: &CwBvh,
     slab: &SlabRay,
     root: u32,
     t_max: &mut f32,
     test: &mut impl PrimitiveTest,
 ) {
-    closest_from(bvh, slab, root, t_max, test);
+    closest_from(isa, bvh, slab, root, t_max, test);
 }
 
 /// [`closest_hit`] below node `root`, with the current `t_max`.
 #[inline(always)]
 fn closest_from(
+    isa: impl Isa,
     bvh: &CwBvh,
     slab: &SlabRay,
     root: u32,
@@ -246,10 +225,10 @@ fn closest_from(
                     }
                 }
             } else if top + 8 > STACK {
-                closest_nested(bvh, slab, current.code, t_max, test);
+                closest_nested(isa, bvh, slab, current.code, t_max, test);
             } else {
                 let node = &bvh.nodes[current.code as usize];
-                let (entries, mut mask) = child_entries(node, slab, *t_max);
+                let (entries, mut mask) = child_entries(isa, node, slab, *t_max);
                 // Push the hit children far to near (insertion into the sorted top of
                 // the stack), then continue with the nearest.
                 let base = top;
@@ -338,6 +317,7 @@ fn transpose8(mut x: u64) -> u64 {
 /// primitives are tested in.
 #[inline(always)]
 pub(crate) fn closest_hit_packet(
+    isa: impl Isa,
     bvh: &CwBvh,
     rays: &[Ray32; PACKET],
     active: u32,
@@ -353,20 +333,21 @@ pub(crate) fn closest_hit_packet(
         rays: active,
         t: 0.0,
     };
-    packet_from(bvh, &slabs, root, &mut t_max, &mut test);
+    packet_from(isa, bvh, &slabs, root, &mut t_max, &mut test);
 }
 
 /// [`packet_from`] called for a subtree the stack cannot hold (see
 /// [`closest_nested`]).
 #[inline(never)]
 fn packet_nested(
+    isa: impl Isa,
     bvh: &CwBvh,
     slabs: &[SlabRay; PACKET],
     root: PacketEntry,
     t_max: &mut [f32; PACKET],
     test: &mut impl PacketTest,
 ) {
-    packet_from(bvh, slabs, root, t_max, test);
+    packet_from(isa, bvh, slabs, root, t_max, test);
 }
 
 /// The rays of `rays` whose best hit is not nearer than `t`.
@@ -381,6 +362,7 @@ fn still_open(t_max: &[f32; PACKET], rays: u32, t: f32) -> u32 {
 /// [`closest_hit_packet`] below `root`.
 #[inline(always)]
 fn packet_from(
+    isa: impl Isa,
     bvh: &CwBvh,
     slabs: &[SlabRay; PACKET],
     root: PacketEntry,
@@ -410,10 +392,10 @@ fn packet_from(
                     rays: open,
                     ..current
                 };
-                packet_nested(bvh, slabs, entry, t_max, test);
+                packet_nested(isa, bvh, slabs, entry, t_max, test);
             } else {
                 let node = &bvh.nodes[current.code as usize];
-                let planes = ChildPlanes::of(node);
+                let planes = ChildPlanes::of(isa, node);
                 let nonempty = nonempty_slots(node);
                 // Per ray, which children it hits (byte `r` of `hits`), and per child
                 // the nearest entry of the rays that hit it.
@@ -423,12 +405,12 @@ fn packet_from(
                 while rays != 0 {
                     let r = rays.trailing_zeros() as usize;
                     rays &= rays - 1;
-                    let (near, lanes, mask) = planes.entries(&slabs[r], t_max[r]);
+                    let (near, mask) = planes.entries(isa, &slabs[r], t_max[r]);
                     hits |= u64::from(mask & nonempty) << (8 * r);
-                    // (An empty slot's lanes may be set; its distance is never read.)
+                    // Missed slots' distances are infinite. (An empty slot's may not
+                    // be; it is never read.)
                     for h in 0..2 {
-                        nearest[h] =
-                            nearest[h].min(Vec4::select(lanes[h], near[h], Vec4::INFINITY));
+                        nearest[h] = nearest[h].min(Vec4::from_slice(&near[4 * h..4 * h + 4]));
                     }
                 }
                 // Byte `c`: the rays that hit child `c`.
@@ -476,25 +458,32 @@ fn packet_from(
 /// Visits every primitive in a leaf whose box the ray crosses within `[0, tmax]`, in
 /// no particular order, until `visit` returns true; returns whether it did.
 #[inline(always)]
-pub(crate) fn any_leaf(bvh: &CwBvh, ray: &Ray32, mut visit: impl FnMut(usize) -> bool) -> bool {
-    !bvh.nodes.is_empty() && any_from(bvh, &SlabRay::new(ray), ray.tmax, 0, &mut visit)
+pub(crate) fn any_leaf(
+    isa: impl Isa,
+    bvh: &CwBvh,
+    ray: &Ray32,
+    mut visit: impl FnMut(usize) -> bool,
+) -> bool {
+    !bvh.nodes.is_empty() && any_from(isa, bvh, &SlabRay::new(ray), ray.tmax, 0, &mut visit)
 }
 
 /// [`any_from`] for a subtree the stack cannot hold (see [`closest_nested`]).
 #[inline(never)]
 fn any_nested(
+    isa: impl Isa,
     bvh: &CwBvh,
     slab: &SlabRay,
     t_max: f32,
     root: u32,
     visit: &mut impl FnMut(usize) -> bool,
 ) -> bool {
-    any_from(bvh, slab, t_max, root, visit)
+    any_from(isa, bvh, slab, t_max, root, visit)
 }
 
 /// [`any_leaf`] below node `root`.
 #[inline(always)]
 fn any_from(
+    isa: impl Isa,
     bvh: &CwBvh,
     slab: &SlabRay,
     t_max: f32,
@@ -512,12 +501,12 @@ fn any_from(
                 }
             }
         } else if top + 8 > STACK {
-            if any_nested(bvh, slab, t_max, current, visit) {
+            if any_nested(isa, bvh, slab, t_max, current, visit) {
                 return true;
             }
         } else {
             let node = &bvh.nodes[current as usize];
-            let (_, mut mask) = child_entries(node, slab, t_max);
+            let (_, mut mask) = child_entries(isa, node, slab, t_max);
             while mask != 0 {
                 let c = mask.trailing_zeros() as usize;
                 mask &= mask - 1;
@@ -541,6 +530,7 @@ fn any_from(
 mod tests {
     use super::*;
     use crate::accel::sah::{Box32, Prim};
+    use crate::accel::simd::Baseline;
 
     /// `n` copies of one box: every child of every node is hit, so the stack fills
     /// and the traversal must continue in nested calls.
@@ -571,14 +561,14 @@ mod tests {
         for n in [1, 2, 3, 4, 9, 100, 50_000] {
             let bvh = stack_of_boxes(n);
             let mut seen = vec![0u32; n];
-            let stopped = any_leaf(&bvh, &ray_through_the_box(), |i| {
+            let stopped = any_leaf(Baseline, &bvh, &ray_through_the_box(), |i| {
                 seen[i] += 1;
                 false
             });
             assert!(!stopped);
             assert!(seen.iter().all(|&k| k == 1), "{n} boxes");
             let mut tested = vec![0u32; n];
-            closest_hit(&bvh, &ray_through_the_box(), |i| {
+            closest_hit(Baseline, &bvh, &ray_through_the_box(), |i| {
                 tested[i] += 1;
                 None
             });
@@ -595,12 +585,12 @@ mod tests {
             0.0,
             f32::INFINITY,
         );
-        assert!(!any_leaf(&bvh, &ray, |_| true));
+        assert!(!any_leaf(Baseline, &bvh, &ray, |_| true));
         // And a hit shrinks the range: after the first, only the rest of its leaf (at
         // most three primitives in all) is tested.
         let bvh = stack_of_boxes(64);
         let mut tested = 0;
-        closest_hit(&bvh, &ray_through_the_box(), |_| {
+        closest_hit(Baseline, &bvh, &ray_through_the_box(), |_| {
             tested += 1;
             Some(-1.0)
         });

@@ -38,6 +38,7 @@ pub use arrays::{ArrayMesh, DegenerateFaces};
 pub use builder::{COMPACT_FROM, MeshBuilder, MeshError};
 
 use crate::accel::bvh::Bvh;
+use crate::accel::simd::{Baseline, Isa};
 use crate::hit::{for_each_of_pair, nearest_of_pair};
 use crate::{Aabb, Hit, SurfaceTag};
 use convex::ConvexPlanes;
@@ -179,10 +180,10 @@ impl crate::accel::simd::Kernel for PacketQuery<'_> {
     type Output = ();
 
     #[inline(always)]
-    fn run(self) {
+    fn run(self, isa: impl Isa) {
         for (rays, out) in self.rays.chunks(PACKET).zip(self.out.chunks_mut(PACKET)) {
             self.mesh
-                .closest_packet_here(rays, self.t_min, self.t_max, out);
+                .closest_packet_here(isa, rays, self.t_min, self.t_max, out);
         }
     }
 }
@@ -200,9 +201,9 @@ impl crate::accel::simd::Kernel for Query<'_, false> {
     type Output = Option<TriangleHit>;
 
     #[inline(always)]
-    fn run(self) -> Option<TriangleHit> {
+    fn run(self, isa: impl Isa) -> Option<TriangleHit> {
         self.mesh
-            .closest_triangle_here(self.ray, self.t_min, self.t_max)
+            .closest_triangle_here(isa, self.ray, self.t_min, self.t_max)
     }
 }
 
@@ -210,8 +211,9 @@ impl crate::accel::simd::Kernel for Query<'_, true> {
     type Output = bool;
 
     #[inline(always)]
-    fn run(self) -> bool {
-        self.mesh.any_hit_here(self.ray, self.t_min, self.t_max)
+    fn run(self, isa: impl Isa) -> bool {
+        self.mesh
+            .any_hit_here(isa, self.ray, self.t_min, self.t_max)
     }
 }
 
@@ -499,6 +501,7 @@ impl Mesh {
     #[inline(always)]
     pub(crate) fn closest_triangle_here(
         &self,
+        isa: impl Isa,
         ray: &Ray,
         t_min: f64,
         t_max: f64,
@@ -520,9 +523,9 @@ impl Mesh {
         // The layout is chosen once per query, not per triangle: a branch per
         // triangle measured 9% slower on coherent rays.
         if self.corners.is_empty() {
-            self.closest_triangle_by(ray, t_min, t_max, |i| self.indexed_corners(i))
+            self.closest_triangle_by(isa, ray, t_min, t_max, |i| self.indexed_corners(i))
         } else {
-            self.closest_triangle_by(ray, t_min, t_max, |i| self.corners[i])
+            self.closest_triangle_by(isa, ray, t_min, t_max, |i| self.corners[i])
         }
     }
 
@@ -532,6 +535,7 @@ impl Mesh {
     #[inline(always)]
     fn closest_packet_here(
         &self,
+        isa: impl Isa,
         rays: &[Ray],
         t_min: f64,
         t_max: f64,
@@ -539,18 +543,19 @@ impl Mesh {
     ) {
         if self.convex.is_some() {
             for (ray, out) in rays.iter().zip(out.iter_mut()) {
-                *out = self.closest_triangle_here(ray, t_min, t_max);
+                *out = self.closest_triangle_here(isa, ray, t_min, t_max);
             }
         } else if self.corners.is_empty() {
-            self.closest_packet_by(rays, t_min, t_max, out, |i| self.indexed_corners(i));
+            self.closest_packet_by(isa, rays, t_min, t_max, out, |i| self.indexed_corners(i));
         } else {
-            self.closest_packet_by(rays, t_min, t_max, out, |i| self.corners[i]);
+            self.closest_packet_by(isa, rays, t_min, t_max, out, |i| self.corners[i]);
         }
     }
 
     #[inline(always)]
     fn closest_packet_by(
         &self,
+        isa: impl Isa,
         rays: &[Ray],
         t_min: f64,
         t_max: f64,
@@ -573,13 +578,14 @@ impl Mesh {
             best: [None; PACKET],
         };
         self.bvh
-            .closest_hit_packet(rays, t_min, t_max, &mut nearest);
+            .closest_hit_packet(isa, rays, t_min, t_max, &mut nearest);
         out.copy_from_slice(&nearest.best[..rays.len()]);
     }
 
     #[inline(always)]
     fn closest_triangle_by(
         &self,
+        isa: impl Isa,
         ray: &Ray,
         t_min: f64,
         t_max: f64,
@@ -599,7 +605,7 @@ impl Mesh {
             t_min,
             best: None,
         };
-        self.bvh.closest_hit(ray, t_min, t_max, &mut nearest);
+        self.bvh.closest_hit(isa, ray, t_min, t_max, &mut nearest);
         nearest.best
     }
 
@@ -639,7 +645,7 @@ impl Mesh {
     /// [`Mesh::any_hit`] in the build's baseline instruction set (see
     /// [`Mesh::closest_triangle_here`]).
     #[inline(always)]
-    pub(crate) fn any_hit_here(&self, ray: &Ray, t_min: f64, t_max: f64) -> bool {
+    pub(crate) fn any_hit_here(&self, isa: impl Isa, ray: &Ray, t_min: f64, t_max: f64) -> bool {
         if let Some(convex) = &self.convex {
             return convex
                 .span(ray)
@@ -649,10 +655,10 @@ impl Mesh {
         let crosses = |[a, b, c]: [DVec3; 3]| test.intersect(a, b, c, t_min, t_max).is_some();
         if self.corners.is_empty() {
             self.bvh
-                .any_hit(ray, t_min, t_max, |i| crosses(self.indexed_corners(i)))
+                .any_hit(isa, ray, t_min, t_max, |i| crosses(self.indexed_corners(i)))
         } else {
             self.bvh
-                .any_hit(ray, t_min, t_max, |i| crosses(self.corners[i]))
+                .any_hit(isa, ray, t_min, t_max, |i| crosses(self.corners[i]))
         }
     }
 
@@ -692,19 +698,20 @@ impl Mesh {
         }
         let start = out.len();
         let test = WatertightRay::new(ray);
-        self.bvh.for_each_candidate(ray, t_min, t_max, |i| {
-            let [a, b, c] = self.corners(i);
-            if let Some(crossing) = test.intersect(a, b, c, t_min, t_max) {
-                out.push(self.hit_record(
-                    ray,
-                    &TriangleHit {
-                        triangle: i,
-                        t: crossing.t,
-                        entering: crossing.entering,
-                    },
-                ));
-            }
-        });
+        self.bvh
+            .for_each_candidate(Baseline, ray, t_min, t_max, |i| {
+                let [a, b, c] = self.corners(i);
+                if let Some(crossing) = test.intersect(a, b, c, t_min, t_max) {
+                    out.push(self.hit_record(
+                        ray,
+                        &TriangleHit {
+                            triangle: i,
+                            t: crossing.t,
+                            entering: crossing.entering,
+                        },
+                    ));
+                }
+            });
         out[start..].sort_unstable_by(|a, b| a.t.total_cmp(&b.t));
         // Cancel an entering and a leaving crossing at the same place: a graze, or two
         // parts of the surface touching.
@@ -770,17 +777,18 @@ impl Mesh {
         let mut on_surface = false;
         // Every triangle within `tol` of the point is a candidate: its padded box holds
         // the start of the ray.
-        self.bvh.for_each_candidate(&ray, -tol, f64::INFINITY, |i| {
-            let [a, b, c] = self.corners(i);
-            if let Some(crossing) = test.intersect(a, b, c, 0.0, f64::INFINITY) {
-                count += if crossing.entering { -1 } else { 1 };
-            }
-            let near_box = point.cmpge(a.min(b).min(c) - tol).all()
-                && point.cmple(a.max(b).max(c) + tol).all();
-            if near_box && (closest_point(point, a, b, c) - point).length() <= tol {
-                on_surface = true;
-            }
-        });
+        self.bvh
+            .for_each_candidate(Baseline, &ray, -tol, f64::INFINITY, |i| {
+                let [a, b, c] = self.corners(i);
+                if let Some(crossing) = test.intersect(a, b, c, 0.0, f64::INFINITY) {
+                    count += if crossing.entering { -1 } else { 1 };
+                }
+                let near_box = point.cmpge(a.min(b).min(c) - tol).all()
+                    && point.cmple(a.max(b).max(c) + tol).all();
+                if near_box && (closest_point(point, a, b, c) - point).length() <= tol {
+                    on_surface = true;
+                }
+            });
         if on_surface {
             Crossings::OnSurface
         } else {
@@ -1097,7 +1105,7 @@ mod simd_tests {
             let mesh = sheet(40, compact);
             let mut hits = 0;
             for ray in rays() {
-                let here = mesh.closest_triangle_here(&ray, 0.0, f64::INFINITY);
+                let here = mesh.closest_triangle_here(Baseline, &ray, 0.0, f64::INFINITY);
                 let chosen = mesh.closest_triangle(&ray, 0.0, f64::INFINITY);
                 assert_eq!(
                     here.map(|h| (h.triangle, h.t.to_bits(), h.entering)),
@@ -1107,12 +1115,27 @@ mod simd_tests {
                 hits += usize::from(here.is_some());
                 for t_max in [0.5, 1.0, 3.0] {
                     assert_eq!(
-                        mesh.any_hit_here(&ray, 0.0, t_max),
+                        mesh.any_hit_here(Baseline, &ray, 0.0, t_max),
                         mesh.any_hit(&ray, 0.0, t_max)
                     );
                 }
             }
             assert!(hits > 5_000, "{hits}");
+            // Packets: in the baseline copy, against single rays in the chosen one.
+            let rays = rays();
+            for chunk in rays.chunks(PACKET) {
+                let mut out = [None; PACKET];
+                let out = &mut out[..chunk.len()];
+                mesh.closest_packet_here(Baseline, chunk, 0.0, f64::INFINITY, out);
+                for (ray, hit) in chunk.iter().zip(out.iter()) {
+                    let chosen = mesh.closest_triangle(ray, 0.0, f64::INFINITY);
+                    assert_eq!(
+                        hit.map(|h| (h.triangle, h.t.to_bits(), h.entering)),
+                        chosen.map(|h| (h.triangle, h.t.to_bits(), h.entering)),
+                        "{ray:?} in a packet"
+                    );
+                }
+            }
         }
     }
 }
