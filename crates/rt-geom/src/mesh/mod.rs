@@ -330,7 +330,7 @@ impl Mesh {
         // Whether the mesh is closed is found beside the BVH's build, on the same
         // pool, where the build's serial top levels leave threads idle.
         let (closed, (bvh, order)) = rayon::join(
-            || is_closed(&triangles),
+            || is_closed(&triangles, points.len()),
             || Bvh::build(triangles.len(), box_of, kind),
         );
         // Each array in the tree's order; the old order is freed at once, not kept
@@ -1019,20 +1019,109 @@ fn renumber_points(
     (permute(points), normals, triangles)
 }
 
-fn is_closed(triangles: &[[u32; 3]]) -> bool {
-    // Every directed edge once, and its reverse once: sort the directed edges (8 bytes
-    // each, a third of what a hash map of them takes) and look each reverse up.
+fn is_closed(triangles: &[[u32; 3]], point_count: usize) -> bool {
+    // Every edge used exactly twice, once in each direction. The directed edges
+    // `a -> b` are bucketed by their lower end (a counting sort: two passes, no
+    // comparison sort of the whole), each kept as `hi << 1 | (a > b)` for the higher
+    // end `hi`; sorted, a closed mesh's bucket holds pairs `2k, 2k + 1` of one edge,
+    // `a < b` first. (An edge used more than twice breaks a pair: `2k, 2k, ..`.)
+    // Point indices below 2^31 leave room for the direction bit, and fewer than 2^32
+    // edges fit the `u32` counts; bigger meshes, beyond the importers' limits, take
+    // the slower test.
+    if point_count >= 1 << 31 || 3 * triangles.len() > u32::MAX as usize {
+        return is_closed_by_search(triangles);
+    }
+    let edges = || {
+        triangles
+            .iter()
+            .flat_map(|t| (0..3).map(move |k| (t[k], t[(k + 1) % 3])))
+    };
+    let mut start = vec![0u32; point_count + 1];
+    for (a, b) in edges() {
+        if a == b {
+            return false;
+        }
+        start[a.min(b) as usize + 1] += 1;
+    }
+    for v in 0..point_count {
+        start[v + 1] += start[v];
+    }
+    let mut fill = start.clone();
+    let mut slots = vec![0u32; start[point_count] as usize];
+    for (a, b) in edges() {
+        let lo = a.min(b) as usize;
+        slots[fill[lo] as usize] = a.max(b) << 1 | u32::from(a > b);
+        fill[lo] += 1;
+    }
+    drop(fill);
+    (0..point_count).all(|v| {
+        let bucket = &mut slots[start[v] as usize..start[v + 1] as usize];
+        bucket.sort_unstable();
+        bucket.len().is_multiple_of(2)
+            && bucket
+                .chunks(2)
+                .all(|pair| pair[0] & 1 == 0 && pair[1] == pair[0] | 1)
+    })
+}
+
+/// [`is_closed`] for any point indices: the directed edges sorted, each unique and
+/// its reverse present.
+fn is_closed_by_search(triangles: &[[u32; 3]]) -> bool {
     let mut edges: Vec<u64> = triangles
         .iter()
         .flat_map(|t| (0..3).map(move |k| u64::from(t[k]) << 32 | u64::from(t[(k + 1) % 3])))
         .collect();
-    // On the builder's thread pool, like the BVH build (the answer does not depend on
-    // the number of threads).
     edges.par_sort_unstable();
     edges.windows(2).all(|w| w[0] != w[1])
         && edges
             .par_iter()
             .all(|&e| edges.binary_search(&e.rotate_left(32)).is_ok())
+}
+
+#[cfg(test)]
+mod closed_tests {
+    use super::*;
+
+    #[test]
+    fn the_pairing_test_agrees_with_the_search() {
+        let cube: Vec<[u32; 3]> = vec![
+            [0, 2, 1],
+            [0, 3, 2],
+            [4, 5, 6],
+            [4, 6, 7],
+            [0, 1, 5],
+            [0, 5, 4],
+            [1, 2, 6],
+            [1, 6, 5],
+            [2, 3, 7],
+            [2, 7, 6],
+            [3, 0, 4],
+            [3, 4, 7],
+        ];
+        let mut cases = vec![(cube.clone(), true)];
+        // A face missing, a face twice, a face turned over, a face split off.
+        cases.push((cube[1..].to_vec(), false));
+        cases.push(([cube.clone(), vec![cube[0]]].concat(), false));
+        let mut turned = cube.clone();
+        turned[3] = [4, 7, 6];
+        cases.push((turned, false));
+        let mut split = cube.clone();
+        split[0] = [8, 2, 1];
+        cases.push((split, false));
+        // Two cubes sharing nothing, and sharing an edge (used four times).
+        let far: Vec<[u32; 3]> = cube.iter().map(|t| t.map(|i| i + 8)).collect();
+        cases.push(([cube.clone(), far].concat(), true));
+        let touching: Vec<[u32; 3]> = cube
+            .iter()
+            .map(|t| t.map(|i| if i == 0 || i == 1 { i } else { i + 8 }))
+            .collect();
+        cases.push(([cube.clone(), touching].concat(), false));
+        for (k, (triangles, closed)) in cases.iter().enumerate() {
+            let points = 1 + triangles.iter().flatten().max().copied().unwrap_or(0) as usize;
+            assert_eq!(is_closed(triangles, points), *closed, "case {k}");
+            assert_eq!(is_closed_by_search(triangles), *closed, "case {k}");
+        }
+    }
 }
 
 /// The copy of the mesh queries compiled for the CPU's instruction set
