@@ -50,12 +50,15 @@ use obvhs::cwbvh::CwBvh;
 use obvhs::cwbvh::bvh2_to_cwbvh::bvh2_to_cwbvh;
 use obvhs::ploc::{PlocBuilder, PlocSearchDistance, SortPrecision};
 use obvhs::ray::{Ray as Ray32, RayHit};
+use rayon::prelude::*;
 use rt_math::{DVec3, Ray, Vec3A};
 
 /// Padding of every primitive box, in the unit frame.
 pub(crate) const PAD: f64 = 1e-5;
 /// How far behind the entry point the `f32` ray starts, in the unit frame.
 pub(crate) const DELTA: f64 = 1e-3;
+/// The fewest boxes a thread of the pool is given to map at a time.
+const PARALLEL_MIN: usize = 4096;
 /// A CWBVH deeper than our traversal's stack allows is traversed as a BVH2 instead.
 const CWBVH_MAX_DEPTH: usize = super::wide::MAX_DEPTH;
 
@@ -250,10 +253,16 @@ impl Bvh {
     /// memory front to back and needs no index indirection.
     pub(crate) fn build(
         n: usize,
-        box_of: impl Fn(usize) -> Aabb,
+        box_of: impl Fn(usize) -> Aabb + Sync,
         kind: BvhKind,
     ) -> (Self, Vec<u32>) {
-        let bounds = (0..n).fold(Aabb::EMPTY, |b, i| b.union(box_of(i)));
+        // On the pool: boxes merge by `min` and `max`, exact in any order, so the
+        // result does not depend on the number of threads.
+        let bounds = (0..n)
+            .into_par_iter()
+            .with_min_len(PARALLEL_MIN)
+            .map(&box_of)
+            .reduce(|| Aabb::EMPTY, Aabb::union);
         let center = bounds.center();
         let half = (bounds.max - bounds.min).max_element() * 0.5;
         // The smallest power of two at or above the half-extent (a point-sized mesh
@@ -266,6 +275,8 @@ impl Bvh {
         let pad_world = 2.0 * PAD / scale;
         let clip = Aabb::from_corners(bounds.min - pad_world, bounds.max + pad_world);
         let local: Vec<Prim> = (0..n)
+            .into_par_iter()
+            .with_min_len(PARALLEL_MIN)
             .map(|i| {
                 let b = box_of(i);
                 let lo = (b.min - center) * scale - PAD;
