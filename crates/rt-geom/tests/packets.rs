@@ -137,6 +137,8 @@ fn rays_that_miss_the_box_or_start_far_away_keep_their_answers() {
             .is_some()
     };
     assert!(!hit(3) && !hit(4) && hit(9) && hit(10));
+    let t_max = vec![f64::INFINITY; rays.len()];
+    same_blocking(&mesh, &rays, PACKET, &t_max);
 }
 
 #[test]
@@ -201,4 +203,71 @@ fn of_coincident_triangles_the_lowest_numbered_wins_alone_and_in_packets() {
             assert_eq!(lowest, Some(hit.triangle), "{copies} copies, {ray:?}");
         }
     }
+}
+
+/// Traces `rays` for any hit in packets of `len` (the last shorter), each ray with its
+/// own far end, and one by one, and compares; returns how many are blocked.
+fn same_blocking(mesh: &Mesh, rays: &[Ray], len: usize, t_max: &[f64]) -> usize {
+    let mut blocked = 0;
+    for (chunk, far) in rays.chunks(len).zip(t_max.chunks(len)) {
+        let mut out = vec![false; chunk.len()];
+        mesh.any_hits(chunk, 0.0, far, &mut out);
+        for ((ray, &t), &packet) in chunk.iter().zip(far).zip(&out) {
+            let alone = mesh.any_hit(ray, 0.0, t);
+            assert_eq!(
+                packet,
+                alone,
+                "{ray:?} to {t} in a packet of {}",
+                chunk.len()
+            );
+            blocked += usize::from(alone);
+        }
+    }
+    blocked
+}
+
+/// Far ends around each ray's first hit: before it, just past it, far beyond.
+fn far_ends(mesh: &Mesh, rays: &[Ray]) -> Vec<f64> {
+    rays.iter()
+        .enumerate()
+        .map(|(k, ray)| {
+            let first = mesh
+                .closest_triangle(ray, 0.0, f64::INFINITY)
+                .map_or(1.0, |h| h.t);
+            match k % 3 {
+                0 => 0.999 * first,
+                1 => 1.001 * first,
+                _ => f64::INFINITY,
+            }
+        })
+        .collect()
+}
+
+#[test]
+fn shadow_packets_answer_as_single_rays() {
+    for compact in [false, true] {
+        let mesh = sheet(40, compact);
+        let below = camera(DVec3::new(-0.1, 0.2, -1.5), 64, 48);
+        let t_max = far_ends(&mesh, &below);
+        let blocked = same_blocking(&mesh, &below, PACKET, &t_max);
+        assert!(blocked > below.len() / 3, "{blocked} of {}", below.len());
+        assert!(blocked < below.len(), "{blocked}");
+        let mut rng = Rng(0x7b3a_91c4_e5d2_0f68);
+        let loose = scattered(&mut rng, 3000);
+        let t_max = far_ends(&mesh, &loose);
+        for len in 1..=PACKET {
+            same_blocking(&mesh, &loose, len, &t_max);
+        }
+    }
+    // A polyhedron traced by its planes, and coincident triangles whose tree is
+    // deeper than the stack.
+    let dodeca = polyhedra::dodecahedron(DVec3::ZERO, 1.0)
+        .unwrap()
+        .build()
+        .unwrap();
+    let rays = camera(DVec3::new(0.1, 0.2, 4.0), 20, 20);
+    same_blocking(&dodeca, &rays, PACKET, &far_ends(&dodeca, &rays));
+    let stacked = coincident(3000);
+    let rays = camera(DVec3::new(0.05, 0.1, 2.0), 12, 10);
+    assert!(same_blocking(&stacked, &rays, PACKET, &far_ends(&stacked, &rays)) > 20);
 }

@@ -231,6 +231,33 @@ impl<T: PacketClosestTest> super::wide::PacketTest for &mut PacketInFrame<'_, T>
     }
 }
 
+/// What [`Bvh::any_hit_packet`] asks of the primitives: the test of a primitive
+/// (loaded once) against one ray of the packet.
+pub(crate) trait PacketAnyTest {
+    /// A primitive's data.
+    type Prim;
+
+    /// Loads primitive `i`.
+    fn load(&self, i: usize) -> Self::Prim;
+
+    /// True if primitive `i` (loaded as `prim`) blocks ray `r` of the packet.
+    fn test(&mut self, r: usize, prim: &Self::Prim, i: usize) -> bool;
+}
+
+impl<T: PacketAnyTest> super::wide::PacketAnyTest for &mut T {
+    type Prim = T::Prim;
+
+    #[inline(always)]
+    fn load(&self, i: usize) -> T::Prim {
+        (**self).load(i)
+    }
+
+    #[inline(always)]
+    fn test(&mut self, r: usize, prim: &T::Prim, i: usize) -> bool {
+        (**self).test(r, prim, i)
+    }
+}
+
 /// One ray of a packet as a [`ClosestTest`], for the rays a packet cannot take.
 struct OneOfPacket<'a, T> {
     test: &'a mut T,
@@ -496,6 +523,49 @@ impl Bvh {
             segments: &segments,
         };
         super::wide::closest_hit_packet(isa, tree, &frame_rays, active, &mut frame);
+    }
+
+    /// Any-hit traversal of up to [`PACKET`] rays together (shadow rays; see
+    /// `wide::any_hit_packet`): bit `r` of the answer is what [`Bvh::any_hit`] says
+    /// for `rays[r]` within `(t_min, t_max[r])`, with `test.test(r, ..)` for its
+    /// primitives. Rays the packet cannot take are traced one by one.
+    #[inline(always)]
+    pub(crate) fn any_hit_packet<T: PacketAnyTest>(
+        &self,
+        isa: impl Isa,
+        rays: &[Ray],
+        t_min: f64,
+        t_max: &[f64],
+        test: &mut T,
+    ) -> u32 {
+        debug_assert!(rays.len() <= PACKET && t_max.len() == rays.len());
+        let mut blocked = 0u32;
+        let alone = |r: usize, test: &mut T| {
+            let ray = &rays[r];
+            self.any_hit(isa, ray, t_min, t_max[r], |i| {
+                let prim = test.load(i);
+                test.test(r, &prim, i)
+            })
+        };
+        let Tree::Cw(tree) = &self.tree else {
+            for r in 0..rays.len() {
+                blocked |= u32::from(alone(r, test)) << r;
+            }
+            return blocked;
+        };
+        let mut frame_rays = [Ray32::new(Vec3A::ZERO, Vec3A::X, 0.0, 0.0); PACKET];
+        let mut active = 0u32;
+        for (r, ray) in rays.iter().enumerate() {
+            match self.segment(ray, t_min, t_max[r]) {
+                Ok(None) => {}
+                Ok(Some(segment)) => {
+                    frame_rays[r] = segment.ray;
+                    active |= 1 << r;
+                }
+                Err(()) => blocked |= u32::from(alone(r, test)) << r,
+            }
+        }
+        blocked | super::wide::any_hit_packet(isa, tree, &frame_rays, active, &mut *test)
     }
 
     /// Any-hit traversal (shadow rays): stops at the first primitive `test` accepts.

@@ -455,6 +455,127 @@ fn packet_from(
     }
 }
 
+/// What an any-hit packet traversal asks of the primitives (see [`PacketTest`]).
+pub(crate) trait PacketAnyTest {
+    /// A primitive's data, loaded once for all the rays that test it.
+    type Prim;
+
+    /// Loads primitive `i`.
+    fn load(&self, i: usize) -> Self::Prim;
+
+    /// True if primitive `i` (loaded as `prim`) blocks ray `r` of the packet.
+    fn test(&mut self, r: usize, prim: &Self::Prim, i: usize) -> bool;
+}
+
+/// Any-hit traversal of up to [`PACKET`] rays together (shadow rays): the rays of
+/// `active` visit the tree as in [`closest_hit_packet`], in no particular order, and
+/// a ray leaves the traversal at its first blocking primitive. Returns the mask of
+/// the rays that found one: for each, what [`any_leaf`] with a test that stops at a
+/// blocking primitive answers, since both visit every primitive whose box the ray
+/// crosses until one blocks.
+#[inline(always)]
+pub(crate) fn any_hit_packet(
+    isa: impl Isa,
+    bvh: &CwBvh,
+    rays: &[Ray32; PACKET],
+    active: u32,
+    mut test: impl PacketAnyTest,
+) -> u32 {
+    if bvh.nodes.is_empty() || active == 0 {
+        return 0;
+    }
+    let slabs: [SlabRay; PACKET] = std::array::from_fn(|r| SlabRay::new(&rays[r]));
+    let t_max: [f32; PACKET] = std::array::from_fn(|r| rays[r].tmax);
+    let mut blocked = 0;
+    any_packet_from(isa, bvh, &slabs, &t_max, 0, active, &mut blocked, &mut test);
+    blocked
+}
+
+/// [`any_packet_from`] for a subtree the stack cannot hold (see [`closest_nested`]).
+#[inline(never)]
+#[allow(clippy::too_many_arguments)]
+fn any_packet_nested(
+    isa: impl Isa,
+    bvh: &CwBvh,
+    slabs: &[SlabRay; PACKET],
+    t_max: &[f32; PACKET],
+    root: u32,
+    rays: u32,
+    blocked: &mut u32,
+    test: &mut impl PacketAnyTest,
+) {
+    any_packet_from(isa, bvh, slabs, t_max, root, rays, blocked, test);
+}
+
+/// [`any_hit_packet`] below node `root` for the rays of `rays`; sets the bits of
+/// `blocked` of the rays that find a blocking primitive.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn any_packet_from(
+    isa: impl Isa,
+    bvh: &CwBvh,
+    slabs: &[SlabRay; PACKET],
+    t_max: &[f32; PACKET],
+    root: u32,
+    rays: u32,
+    blocked: &mut u32,
+    test: &mut impl PacketAnyTest,
+) {
+    let mut stack = [(0u32, 0u32); STACK];
+    let mut top = 0usize;
+    let mut current = (root, rays);
+    loop {
+        let open = current.1 & !*blocked;
+        if open != 0 {
+            let code = current.0;
+            if code & LEAF != 0 {
+                for i in leaf_range(code) {
+                    let prim = test.load(i);
+                    let mut rays = open & !*blocked;
+                    while rays != 0 {
+                        let r = rays.trailing_zeros() as usize;
+                        rays &= rays - 1;
+                        if test.test(r, &prim, i) {
+                            *blocked |= 1 << r;
+                        }
+                    }
+                }
+            } else if top + 8 > STACK {
+                any_packet_nested(isa, bvh, slabs, t_max, code, open, blocked, test);
+            } else {
+                let node = &bvh.nodes[code as usize];
+                let planes = ChildPlanes::of(isa, node);
+                let nonempty = nonempty_slots(node);
+                let mut hits = 0u64;
+                let mut rays = open;
+                while rays != 0 {
+                    let r = rays.trailing_zeros() as usize;
+                    rays &= rays - 1;
+                    let (_, mask) = planes.entries(isa, &slabs[r], t_max[r]);
+                    hits |= u64::from(mask & nonempty) << (8 * r);
+                }
+                let by_child = transpose8(hits).to_le_bytes();
+                for (c, &rays) in by_child.iter().enumerate() {
+                    if rays != 0 {
+                        let code = child_code(node, c);
+                        if code & LEAF == 0 {
+                            prefetch_node(bvh, code);
+                        }
+                        stack[top] = (code, u32::from(rays));
+                        top += 1;
+                    }
+                }
+            }
+        }
+        // Done when the stack is empty or every ray of this traversal is blocked.
+        if top == 0 || rays & !*blocked == 0 {
+            return;
+        }
+        top -= 1;
+        current = stack[top];
+    }
+}
+
 /// Visits every primitive in a leaf whose box the ray crosses within `[0, tmax]`, in
 /// no particular order, until `visit` returns true; returns whether it did.
 #[inline(always)]
@@ -528,6 +649,22 @@ fn any_from(
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn transpose8_swaps_rows_and_columns() {
+        let mut state = 0x0123_4567_89ab_cdefu64;
+        for _ in 0..1000 {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            let t = super::transpose8(state);
+            for i in 0..8 {
+                for j in 0..8 {
+                    assert_eq!(state >> (8 * i + j) & 1, t >> (8 * j + i) & 1);
+                }
+            }
+        }
+    }
+
     use super::*;
     use crate::accel::sah::{Box32, Prim};
     use crate::accel::simd::Baseline;

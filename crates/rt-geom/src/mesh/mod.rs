@@ -188,6 +188,54 @@ impl crate::accel::simd::Kernel for PacketQuery<'_> {
     }
 }
 
+/// The triangle test of an any-hit packet query: does triangle `i` block ray `r`.
+struct BlockerPacket<F> {
+    tests: [WatertightRay; PACKET],
+    corners: F,
+    t_min: f64,
+    t_max: [f64; PACKET],
+}
+
+impl<F: Fn(usize) -> [DVec3; 3]> crate::accel::bvh::PacketAnyTest for BlockerPacket<F> {
+    type Prim = [DVec3; 3];
+
+    #[inline(always)]
+    fn load(&self, i: usize) -> [DVec3; 3] {
+        (self.corners)(i)
+    }
+
+    #[inline(always)]
+    fn test(&mut self, r: usize, &[a, b, c]: &[DVec3; 3], _: usize) -> bool {
+        self.tests[r]
+            .intersect(a, b, c, self.t_min, self.t_max[r])
+            .is_some()
+    }
+}
+
+/// An any-hit packet query ([`Mesh::any_hits`]) for the copy compiled for the CPU.
+struct AnyPacketQuery<'a> {
+    mesh: &'a Mesh,
+    rays: &'a [Ray],
+    t_min: f64,
+    t_max: &'a [f64],
+    out: &'a mut [bool],
+}
+
+impl crate::accel::simd::Kernel for AnyPacketQuery<'_> {
+    type Output = ();
+
+    #[inline(always)]
+    fn run(self, isa: impl Isa) {
+        let chunks = self.rays.chunks(PACKET).zip(self.t_max.chunks(PACKET));
+        for ((rays, t_max), out) in chunks.zip(self.out.chunks_mut(PACKET)) {
+            let blocked = self.mesh.any_packet_here(isa, rays, self.t_min, t_max);
+            for (r, out) in out.iter_mut().enumerate() {
+                *out = blocked >> r & 1 != 0;
+            }
+        }
+    }
+}
+
 /// A mesh query, run through `accel::simd` in the copy compiled for the CPU: the
 /// closest triangle (`ANY = false`) or whether any is hit (`ANY = true`).
 struct Query<'a, const ANY: bool> {
@@ -659,6 +707,61 @@ impl Mesh {
         } else {
             self.bvh
                 .any_hit(isa, ray, t_min, t_max, |i| crosses(self.corners[i]))
+        }
+    }
+
+    /// [`Mesh::any_hit`] for many rays, each with its own far end (shadow rays
+    /// towards lights at different distances): `out[k]` is `any_hit(&rays[k], t_min,
+    /// t_max[k])`. Traced in packets of [`PACKET`] consecutive rays as
+    /// [`Mesh::closest_triangles`] is; a ray leaves its packet at the first triangle
+    /// that blocks it.
+    ///
+    /// # Panics
+    ///
+    /// If `t_max` or `out` is not as long as `rays`.
+    pub fn any_hits(&self, rays: &[Ray], t_min: f64, t_max: &[f64], out: &mut [bool]) {
+        assert_eq!(rays.len(), t_max.len(), "one far end for each ray");
+        assert_eq!(rays.len(), out.len(), "one answer for each ray");
+        crate::accel::simd::run(AnyPacketQuery {
+            mesh: self,
+            rays,
+            t_min,
+            t_max,
+            out,
+        });
+    }
+
+    /// [`Mesh::any_hits`] for one packet of at most [`PACKET`] rays: the mask of the
+    /// blocked ones.
+    #[inline(always)]
+    fn any_packet_here(&self, isa: impl Isa, rays: &[Ray], t_min: f64, t_max: &[f64]) -> u32 {
+        if self.convex.is_some() {
+            return rays
+                .iter()
+                .zip(t_max)
+                .enumerate()
+                .fold(0, |m, (r, (ray, &t))| {
+                    m | u32::from(self.any_hit_here(isa, ray, t_min, t)) << r
+                });
+        }
+        let tests = std::array::from_fn(|r| WatertightRay::new(rays.get(r).unwrap_or(&rays[0])));
+        let far = std::array::from_fn(|r| t_max.get(r).copied().unwrap_or(0.0));
+        if self.corners.is_empty() {
+            let mut test = BlockerPacket {
+                tests,
+                corners: |i| self.indexed_corners(i),
+                t_min,
+                t_max: far,
+            };
+            self.bvh.any_hit_packet(isa, rays, t_min, t_max, &mut test)
+        } else {
+            let mut test = BlockerPacket {
+                tests,
+                corners: |i| self.corners[i],
+                t_min,
+                t_max: far,
+            };
+            self.bvh.any_hit_packet(isa, rays, t_min, t_max, &mut test)
         }
     }
 
@@ -1212,6 +1315,15 @@ mod simd_tests {
             assert!(hits > 5_000, "{hits}");
             // Packets: in the baseline copy, against single rays in the chosen one.
             let rays = rays();
+            for (k, chunk) in rays.chunks(PACKET).enumerate() {
+                let t_max: Vec<f64> = (0..chunk.len())
+                    .map(|r| [0.5, 1.0, 3.0][(k + r) % 3])
+                    .collect();
+                let blocked = mesh.any_packet_here(Baseline, chunk, 0.0, &t_max);
+                for (r, ray) in chunk.iter().enumerate() {
+                    assert_eq!(blocked >> r & 1 != 0, mesh.any_hit(ray, 0.0, t_max[r]));
+                }
+            }
             for chunk in rays.chunks(PACKET) {
                 let mut out = [None; PACKET];
                 let out = &mut out[..chunk.len()];
