@@ -481,27 +481,40 @@ impl Builder<'_> {
             if !(extent[a] > 0.0) {
                 continue;
             }
-            // Costs of the planes before bins 1..BINS: right-hand sweep first.
+            // Only the planes just after a non-empty bin are candidates: the planes
+            // across a gap of empty bins cut the same two sets, at the same cost, and
+            // the first of them is the one kept (costs are compared with `<`, in
+            // order of the plane). So the sweeps run over the non-empty bins alone
+            // (few, for the many small runs near the leaves), and pick the plane the
+            // sweep over all bins would: empty bins leave the boxes' `grow` and the
+            // counts unchanged, so every cost has the same bits.
+            let mut filled = [0usize; BINS];
+            let mut len = 0;
+            for (bin, (_, n)) in bins[a].iter().enumerate() {
+                filled[len] = bin;
+                len += usize::from(*n > 0);
+            }
+            if len < 2 {
+                continue;
+            }
+            // Costs of the right-hand sides from each non-empty bin on: right-hand
+            // sweep first.
             let mut right_cost = [0.0f32; BINS];
             let (mut acc, mut count) = (Box32::EMPTY, 0u32);
-            for bin in (1..BINS).rev() {
-                acc.grow(&bins[a][bin].0);
-                count += bins[a][bin].1;
-                right_cost[bin] = if count > 0 {
-                    acc.half_area() * count as f32
-                } else {
-                    f32::NAN
-                };
+            for j in (1..len).rev() {
+                let (bin_box, n) = &bins[a][filled[j]];
+                acc.grow(bin_box);
+                count += n;
+                right_cost[j] = acc.half_area() * count as f32;
             }
             let (mut acc, mut count) = (Box32::EMPTY, 0u32);
-            for bin in 1..BINS {
-                acc.grow(&bins[a][bin - 1].0);
-                count += bins[a][bin - 1].1;
-                let cost = acc.half_area() * count as f32 + right_cost[bin];
-                // Both sides non-empty (an empty side makes the cost NaN or leaves
-                // the count at zero).
-                if count > 0 && cost.is_finite() && best.is_none_or(|(c, _, _)| cost < c) {
-                    best = Some((cost, a, bin));
+            for j in 0..len - 1 {
+                let (bin_box, n) = &bins[a][filled[j]];
+                acc.grow(bin_box);
+                count += n;
+                let cost = acc.half_area() * count as f32 + right_cost[j + 1];
+                if cost.is_finite() && best.is_none_or(|(c, _, _)| cost < c) {
+                    best = Some((cost, a, filled[j] + 1));
                 }
             }
         }
