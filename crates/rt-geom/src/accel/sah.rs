@@ -440,20 +440,33 @@ impl Builder<'_> {
     fn best_plane(&self, run: &Run, extent: [f32; 3]) -> Option<(usize, usize)> {
         let scale = extent.map(bin_scale);
         let lo = run.centroids.min;
+        // Bins accumulate as `Vec3A` pairs (`minps`/`maxps` a box where `Box32::grow`
+        // takes six scalar selects), with the same bits: `b.min(acc)` keeps `acc`
+        // where the two are equal, as `grow`'s `if b < acc` does.
         let bin_chunk = |prims: &[Prim]| {
-            let mut bins = [[(Box32::EMPTY, 0u32); BINS]; 3];
+            let mut acc = [[(Vec3A::INFINITY, Vec3A::NEG_INFINITY, 0u32); BINS]; 3];
             for p in prims {
                 let b = &p.bounds;
-                let c = b.centroid2();
+                let (min, max) = (Vec3A::from(b.min), Vec3A::from(b.max));
+                let c = (min + max).to_array();
                 for a in 0..3 {
                     if extent[a] > 0.0 {
-                        let bin = &mut bins[a][bin_of(c[a], lo[a], scale[a])];
-                        bin.0.grow(b);
-                        bin.1 += 1;
+                        let bin = &mut acc[a][bin_of(c[a], lo[a], scale[a])];
+                        bin.0 = min.min(bin.0);
+                        bin.1 = max.max(bin.1);
+                        bin.2 += 1;
                     }
                 }
             }
-            bins
+            acc.map(|axis| {
+                axis.map(|(min, max, n)| {
+                    let bounds = Box32 {
+                        min: min.to_array(),
+                        max: max.to_array(),
+                    };
+                    (bounds, n)
+                })
+            })
         };
         let prims = &self.prims[run.begin..run.end];
         // Large runs are binned in parallel. Bin boxes merge by `min` and `max` and
@@ -527,9 +540,12 @@ fn bin_scale(extent: f32) -> f32 {
     BINS as f32 * (1.0 - 1e-6) / extent
 }
 
+/// The bin of centroid coordinate `c`. (Through `i32`, whose saturating conversion
+/// takes fewer instructions than `usize`'s, with the same bin for every input,
+/// negative and NaN included.)
 #[inline]
 fn bin_of(c: f32, lo: f32, scale: f32) -> usize {
-    (((c - lo) * scale) as usize).min(BINS - 1)
+    (((c - lo) * scale) as i32).clamp(0, BINS as i32 - 1) as usize
 }
 
 /// Moves the primitives of `run` for which `left` holds to its front; returns the two
@@ -542,18 +558,32 @@ fn partition(prims: &mut [Prim], run: Run, left: impl Fn(&Prim) -> bool) -> (Run
         centroids: Box32::EMPTY,
     };
     let (mut l, mut r) = (empty(run.begin, run.begin), empty(run.begin, run.end));
+    // Both sides' boxes and centroid boxes as `Vec3A` (as in `best_plane`'s bins: the
+    // same bits as `Box32::grow`), written back at the end.
+    let mut acc = [[Vec3A::INFINITY, Vec3A::NEG_INFINITY]; 4];
     for k in run.begin..run.end {
         let p = prims[k];
         let side = if left(&p) {
             prims.swap(l.end, k);
             l.end += 1;
-            &mut l
+            0
         } else {
-            &mut r
+            2
         };
-        side.bounds.grow(&p.bounds);
-        side.centroids.grow_point(p.bounds.centroid2());
+        let (min, max) = (Vec3A::from(p.bounds.min), Vec3A::from(p.bounds.max));
+        let c = min + max;
+        let [b, cb] = &mut acc[side..side + 2] else {
+            unreachable!("two boxes a side")
+        };
+        *b = [min.min(b[0]), max.max(b[1])];
+        *cb = [c.min(cb[0]), c.max(cb[1])];
     }
+    let boxed = |[min, max]: [Vec3A; 2]| Box32 {
+        min: min.to_array(),
+        max: max.to_array(),
+    };
+    (l.bounds, l.centroids) = (boxed(acc[0]), boxed(acc[1]));
+    (r.bounds, r.centroids) = (boxed(acc[2]), boxed(acc[3]));
     r.begin = l.end;
     (l, r)
 }
@@ -561,6 +591,25 @@ fn partition(prims: &mut [Prim], run: Run, left: impl Fn(&Prim) -> bool) -> (Run
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn bins_through_i32_are_the_bins_through_usize() {
+        let usize_bin = |x: f32| (x as usize).min(BINS - 1);
+        let mut xs = vec![
+            f32::NAN,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            -0.0,
+            0.0,
+            1e30,
+            -1e30,
+        ];
+        xs.extend((-400..400).map(|k| k as f32 * 0.0625));
+        xs.extend([15.999_999, 16.0, 2.0f32.powi(31), 2.0f32.powi(40)]);
+        for x in xs {
+            assert_eq!(bin_of(x, 0.0, 1.0), usize_bin(x), "{x}");
+        }
+    }
 
     /// Random small boxes (a seeded generator, so every run builds the same input).
     fn boxes(n: usize) -> Vec<Prim> {
