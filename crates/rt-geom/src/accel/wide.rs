@@ -146,6 +146,39 @@ fn prefetch_node(bvh: &CwBvh, code: u32) {
     super::simd::prefetch(at.cast::<u8>().wrapping_add(64));
 }
 
+/// A stack entry with the distance it is sorted by.
+trait Sorted: Copy {
+    fn t(&self) -> f32;
+}
+
+impl Sorted for Entry {
+    #[inline(always)]
+    fn t(&self) -> f32 {
+        self.t
+    }
+}
+
+impl Sorted for PacketEntry {
+    #[inline(always)]
+    fn t(&self) -> f32 {
+        self.t
+    }
+}
+
+/// Pushes `entry` onto `stack[..top]`, whose entries from `base` on (the children of
+/// the node at hand) are sorted far to near: an insertion, so that the nearest is on
+/// top.
+#[inline(always)]
+fn push_sorted<E: Sorted>(stack: &mut [E; STACK], base: usize, top: &mut usize, entry: E) {
+    let mut j = *top;
+    while j > base && stack[j - 1].t() < entry.t() {
+        stack[j] = stack[j - 1];
+        j -= 1;
+    }
+    stack[j] = entry;
+    *top += 1;
+}
+
 /// The primitives of a leaf code.
 #[inline(always)]
 fn leaf_range(code: u32) -> std::ops::Range<usize> {
@@ -245,13 +278,7 @@ fn closest_from(
                     } else {
                         test.prefetch(leaf_range(entry.code).start);
                     }
-                    let mut j = top;
-                    while j > base && stack[j - 1].t < entry.t {
-                        stack[j] = stack[j - 1];
-                        j -= 1;
-                    }
-                    stack[j] = entry;
-                    top += 1;
+                    push_sorted(&mut stack, base, &mut top, entry);
                 }
             }
         }
@@ -437,13 +464,7 @@ fn packet_from(
                     } else {
                         test.prefetch(leaf_range(entry.code).start);
                     }
-                    let mut j = top;
-                    while j > base && stack[j - 1].t < entry.t {
-                        stack[j] = stack[j - 1];
-                        j -= 1;
-                    }
-                    stack[j] = entry;
-                    top += 1;
+                    push_sorted(&mut stack, base, &mut top, entry);
                 }
             }
         }
