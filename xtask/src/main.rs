@@ -46,8 +46,9 @@ Commands:
       apt-get when missing, which takes root): the camera and incoherent ray sets
       of the full dragon and glmark2's bunny, the same f32 rays and triangles in
       both, at 1 and 2 threads, N (default 3) interleaved runs. Prints Mrays/s,
-      rt/Embree per run (rtcIntersect1 and rtcIntersect8), build times, bytes held
-      a triangle, and agreement ray by ray (an f64 brute force over every
+      rt/Embree per run (rtcIntersect1), rt's packets of 8 (Mesh::closest_triangles,
+      refused if any answer differs from the single ray's) against rtcIntersect8,
+      build times, bytes held a triangle, and agreement ray by ray (an f64 brute force over every
       triangle decides each ray where the two differ). With --baseline (another
       build of target/release/examples/embree_rays, e.g. copied from before a
       change) it is timed in the same runs too, with the ratio per case.
@@ -59,7 +60,13 @@ Commands:
 
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
+    // `cargo xtask COMMAND --help` asks for the text, not for the command to run.
+    let asks_help = args.iter().skip(1).any(|a| a == "--help" || a == "-h");
     let result = match args.first().map(String::as_str) {
+        Some(_) if asks_help => {
+            println!("{HELP}");
+            Ok(())
+        }
         Some("render-scenes") => render_scenes(&args[1..]),
         Some("bench") => bench(&args[1..]),
         Some("bless") => bless(),
