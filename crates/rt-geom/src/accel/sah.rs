@@ -259,6 +259,7 @@ impl Builder<'_> {
             e[a] = biased as u8;
             step[a] = f64::from(f32::from_bits(biased << 23));
         }
+        let inv_step = step.map(|s| 1.0 / s);
         let mut node = CwBvhNode {
             p: p.into(),
             e,
@@ -271,9 +272,10 @@ impl Builder<'_> {
         let mut leaf_offset = 0u8;
         for (slot, c) in children.iter().enumerate() {
             let q = |v: f32, a: usize, up: bool| {
-                let x = (f64::from(v) - f64::from(p[a])) / step[a];
-                let x = if up { x.ceil() } else { x.floor() };
-                x.clamp(0.0, 255.0) as u8
+                // `step` is a power of two, so the product by its inverse is the
+                // quotient, exactly.
+                let x = (f64::from(v) - f64::from(p[a])) * inv_step[a];
+                if up { ceil_byte(x) } else { floor_byte(x) }
             };
             node.child_min_x[slot] = q(c.bounds.min[0], 0, false);
             node.child_min_y[slot] = q(c.bounds.min[1], 1, false);
@@ -535,6 +537,33 @@ impl Builder<'_> {
     }
 }
 
+/// `x.floor().clamp(0.0, 255.0) as u8`, without the library call `floor` is in
+/// baseline x86-64 (no SSE4.1): truncation is the floor of a value in `[0, 255)`.
+#[inline]
+fn floor_byte(x: f64) -> u8 {
+    if x >= 255.0 {
+        255
+    } else if x > 0.0 {
+        x as u8
+    } else {
+        0 // negative, zero or NaN
+    }
+}
+
+/// `x.ceil().clamp(0.0, 255.0) as u8`, as [`floor_byte`]: the truncation, plus one
+/// where it fell short.
+#[inline]
+fn ceil_byte(x: f64) -> u8 {
+    if x > 254.0 {
+        255
+    } else if x > 0.0 {
+        let t = x as u8;
+        t + u8::from(f64::from(t) < x)
+    } else {
+        0 // negative, zero or NaN
+    }
+}
+
 /// The factor mapping a centroid offset to a bin.
 fn bin_scale(extent: f32) -> f32 {
     BINS as f32 * (1.0 - 1e-6) / extent
@@ -591,6 +620,33 @@ fn partition(prims: &mut [Prim], run: Run, left: impl Fn(&Prim) -> bool) -> (Run
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn byte_planes_are_the_clamped_floor_and_ceiling() {
+        let mut xs = vec![
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            -0.0,
+            0.0,
+            -1e300,
+            1e300,
+        ];
+        xs.extend((-4000..4000).map(|k| f64::from(k) * 0.0703125));
+        xs.extend([
+            254.0,
+            254.5,
+            254.999_999_9,
+            255.0,
+            255.000_01,
+            0.5e-300,
+            1.0 - 1e-16,
+        ]);
+        for x in xs {
+            assert_eq!(floor_byte(x), x.floor().clamp(0.0, 255.0) as u8, "{x}");
+            assert_eq!(ceil_byte(x), x.ceil().clamp(0.0, 255.0) as u8, "{x}");
+        }
+    }
 
     #[test]
     fn bins_through_i32_are_the_bins_through_usize() {
