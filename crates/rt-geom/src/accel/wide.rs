@@ -505,46 +505,50 @@ pub(crate) fn any_hit_packet(
     if bvh.nodes.is_empty() || active == 0 {
         return 0;
     }
-    let slabs: [SlabRay; PACKET] = std::array::from_fn(|r| SlabRay::new(&rays[r]));
-    let t_max: [f32; PACKET] = std::array::from_fn(|r| rays[r].tmax);
+    let packet = ShadowPacket {
+        slabs: std::array::from_fn(|r| SlabRay::new(&rays[r])),
+        t_max: std::array::from_fn(|r| rays[r].tmax),
+    };
     let mut blocked = 0;
-    any_packet_from(isa, bvh, &slabs, &t_max, 0, active, &mut blocked, &mut test);
+    any_packet_from(isa, bvh, &packet, (0, active), &mut blocked, &mut test);
     blocked
+}
+
+/// The rays of a shadow packet as the slab test takes them, with their far ends.
+struct ShadowPacket {
+    slabs: [SlabRay; PACKET],
+    t_max: [f32; PACKET],
 }
 
 /// [`any_packet_from`] for a subtree the stack cannot hold (see [`closest_nested`]).
 #[inline(never)]
-#[allow(clippy::too_many_arguments)]
 fn any_packet_nested(
     isa: impl Isa,
     bvh: &CwBvh,
-    slabs: &[SlabRay; PACKET],
-    t_max: &[f32; PACKET],
-    root: u32,
-    rays: u32,
+    packet: &ShadowPacket,
+    root: (u32, u32),
     blocked: &mut u32,
     test: &mut impl PacketAnyTest,
 ) {
-    any_packet_from(isa, bvh, slabs, t_max, root, rays, blocked, test);
+    any_packet_from(isa, bvh, packet, root, blocked, test);
 }
 
-/// [`any_hit_packet`] below node `root` for the rays of `rays`; sets the bits of
-/// `blocked` of the rays that find a blocking primitive.
+/// [`any_hit_packet`] below `root` (a node code and the rays that visit it); sets the
+/// bits of `blocked` of the rays that find a blocking primitive.
 #[inline(always)]
-#[allow(clippy::too_many_arguments)]
 fn any_packet_from(
     isa: impl Isa,
     bvh: &CwBvh,
-    slabs: &[SlabRay; PACKET],
-    t_max: &[f32; PACKET],
-    root: u32,
-    rays: u32,
+    packet: &ShadowPacket,
+    root: (u32, u32),
     blocked: &mut u32,
     test: &mut impl PacketAnyTest,
 ) {
+    let (slabs, t_max) = (&packet.slabs, &packet.t_max);
+    let rays = root.1;
     let mut stack = [(0u32, 0u32); STACK];
     let mut top = 0usize;
-    let mut current = (root, rays);
+    let mut current = root;
     loop {
         let open = current.1 & !*blocked;
         if open != 0 {
@@ -562,7 +566,7 @@ fn any_packet_from(
                     }
                 }
             } else if top + 8 > STACK {
-                any_packet_nested(isa, bvh, slabs, t_max, code, open, blocked, test);
+                any_packet_nested(isa, bvh, packet, (code, open), blocked, test);
             } else {
                 let node = &bvh.nodes[code as usize];
                 let planes = ChildPlanes::of(isa, node);
