@@ -139,6 +139,11 @@ pub(crate) trait ClosestTest {
     /// Tests primitive `i` for a hit nearer than `t_far`: its `t` if it found one.
     fn test(&mut self, i: usize, t_far: f64) -> Option<f64>;
 
+    /// Called once before the first [`ClosestTest::test`], and only if there will be
+    /// one (the ray reaches the box): a chance to set up per-ray work lazily.
+    #[inline(always)]
+    fn start(&mut self) {}
+
     /// Primitive `i` will soon be tested: a chance to prefetch its data.
     #[inline(always)]
     fn prefetch(&self, _i: usize) {}
@@ -442,7 +447,11 @@ impl Bvh {
         mut test: impl ClosestTest,
     ) {
         let mut t_far = t_max;
-        match self.segment(ray, t_min, t_max) {
+        let segment = self.segment(ray, t_min, t_max);
+        if !matches!(segment, Ok(None)) {
+            test.start();
+        }
+        match segment {
             Ok(None) => {}
             Ok(Some(segment)) => match &self.tree {
                 Tree::Cw(t) => super::wide::closest_hit(

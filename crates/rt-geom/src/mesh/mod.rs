@@ -76,8 +76,11 @@ pub struct TriangleHit {
 
 /// The triangle test of a closest-hit query, kept by the BVH's traversal (a type
 /// of its own so that it is inlined there: see `accel::bvh::ClosestTest`).
-struct Nearest<F> {
+struct Nearest<'a, F> {
+    /// The ray's frame, set up by `start` once the ray is found to reach the box
+    /// (most camera rays of a small mesh miss it: they skip the division).
     test: WatertightRay,
+    ray: &'a Ray,
     corners: F,
     /// Where triangle 0's hot data starts, and the bytes a triangle.
     hot: (*const u8, usize),
@@ -111,7 +114,12 @@ fn keep_nearer(
     Some(crossing.t)
 }
 
-impl<F: Fn(usize) -> [DVec3; 3]> crate::accel::bvh::ClosestTest for &mut Nearest<F> {
+impl<F: Fn(usize) -> [DVec3; 3]> crate::accel::bvh::ClosestTest for &mut Nearest<'_, F> {
+    #[inline(always)]
+    fn start(&mut self) {
+        self.test = WatertightRay::new(self.ray);
+    }
+
     #[inline(always)]
     fn test(&mut self, i: usize, t_far: f64) -> Option<f64> {
         keep_nearer(
@@ -647,7 +655,8 @@ impl Mesh {
             (self.corners.as_ptr().cast::<u8>(), size_of::<[DVec3; 3]>())
         };
         let mut nearest = Nearest {
-            test: WatertightRay::new(ray),
+            test: WatertightRay::UNSET,
+            ray,
             corners,
             hot,
             t_min,

@@ -55,6 +55,16 @@ pub struct TriangleCrossing {
 }
 
 impl WatertightRay {
+    /// A frame to overwrite before use (a query sets its ray's frame up only once the
+    /// ray is found to reach the mesh's box): every crossing test against it misses.
+    pub(crate) const UNSET: WatertightRay = WatertightRay {
+        origin: DVec3::ZERO,
+        row_x: DVec3::ZERO,
+        row_y: DVec3::ZERO,
+        row_z: DVec3::ZERO,
+        sz: 0.0,
+    };
+
     /// The sheared frame of `ray`. `ray.dir` must be non-zero and finite.
     #[inline(always)]
     pub fn new(ray: &Ray) -> Self {
