@@ -4,6 +4,7 @@
 use crate::csg::{Csg, SetOp};
 use crate::{Aabb, Hit, Shape, SurfaceTag, Transform};
 use rt_math::{DVec3, Ray};
+use std::sync::Arc;
 
 /// Which rays that leave a solid's surface can never meet that solid again (see
 /// [`Solid::escape`]): what lets an aggregate skip the solid a shadow or secondary ray
@@ -22,6 +23,11 @@ pub enum Escape {
 
 /// A solid: a tagged primitive, a solid moved by a transform, a set operation on two
 /// solids, or the complement of one.
+///
+/// The inner nodes are shared (`Arc`): a clone costs a reference count, and a solid
+/// used in several places (a named solid of a scene file, say) is held once, so the
+/// tree is a directed acyclic graph whose size is that of what was built, not of
+/// what it expands to.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Solid {
     /// A primitive whose surface reports `tag`.
@@ -32,18 +38,18 @@ pub enum Solid {
         tag: SurfaceTag,
     },
     /// A solid placed by a transform.
-    Transformed(Box<(Transform, Solid)>),
+    Transformed(Arc<(Transform, Solid)>),
     /// Two solids joined by a set operator.
-    Csg(Box<Csg>),
+    Csg(Arc<Csg>),
     /// Everything outside a solid: same surface, normals and sense reversed.
-    Complement(Box<Solid>),
+    Complement(Arc<Solid>),
     /// Solids kept together without a set operation: every member's surfaces count,
     /// inner faces too (the original program's union). The only way to combine
     /// zero-thickness shapes, which set operators treat as empty.
-    Group(Box<Group>),
+    Group(Arc<Group>),
     /// A triangle mesh, shared: placing one mesh many times (each copy inside a
     /// [`Solid::Transformed`]) keeps one copy of its triangles and one BVH.
-    Mesh(std::sync::Arc<crate::mesh::Mesh>),
+    Mesh(Arc<crate::mesh::Mesh>),
 }
 
 impl Solid {
@@ -55,22 +61,22 @@ impl Solid {
     /// This solid moved by `transform` (after any transform it already has).
     pub fn transformed(self, transform: Transform) -> Self {
         match self {
-            Solid::Transformed(boxed) => {
-                let (inner_transform, inner) = *boxed;
-                Solid::Transformed(Box::new((inner_transform.then(&transform), inner)))
+            Solid::Transformed(shared) => {
+                let (inner_transform, inner) = Arc::unwrap_or_clone(shared);
+                Solid::Transformed(Arc::new((inner_transform.then(&transform), inner)))
             }
-            solid => Solid::Transformed(Box::new((transform, solid))),
+            solid => Solid::Transformed(Arc::new((transform, solid))),
         }
     }
 
     /// `a op b`.
     pub fn csg(op: SetOp, a: Solid, b: Solid) -> Self {
-        Solid::Csg(Box::new(Csg::new(op, a, b)))
+        Solid::Csg(Arc::new(Csg::new(op, a, b)))
     }
 
     /// The members kept together, every surface counting (see [`Solid::Group`]).
     pub fn group(members: Vec<Solid>) -> Self {
-        Solid::Group(Box::new(Group::new(members)))
+        Solid::Group(Arc::new(Group::new(members)))
     }
 
     /// The number of meshes in the solid's tree (see [`Hit::mesh`]).
@@ -150,8 +156,8 @@ impl Solid {
     /// Everything outside `self`.
     pub fn complement(self) -> Self {
         match self {
-            Solid::Complement(inner) => *inner,
-            solid => Solid::Complement(Box::new(solid)),
+            Solid::Complement(inner) => Arc::unwrap_or_clone(inner),
+            solid => Solid::Complement(Arc::new(solid)),
         }
     }
 

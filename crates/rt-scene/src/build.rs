@@ -37,7 +37,11 @@ pub(crate) struct BuildError {
 }
 
 impl BuildError {
-    fn new(span: Range<usize>, message: impl Into<String>, label: impl Into<String>) -> Self {
+    pub(crate) fn new(
+        span: Range<usize>,
+        message: impl Into<String>,
+        label: impl Into<String>,
+    ) -> Self {
         Self {
             span,
             message: message.into(),
@@ -58,7 +62,7 @@ impl BuildError {
         }
     }
 
-    fn with_help(mut self, help: impl Into<String>) -> Self {
+    pub(crate) fn with_help(mut self, help: impl Into<String>) -> Self {
         self.help = Some(help.into());
         self
     }
@@ -142,6 +146,8 @@ pub(crate) fn build(file: &SceneFile, context: &Context<'_>) -> Result<LoadedSce
         Some(f) => Some(int_in(Some(f), 1, 1, MAX_FRAMES, "frame count")?),
         None => None,
     };
+    let limits = crate::graph::Limits::of(file.limits.as_ref())?;
+    crate::graph::check(file, limits)?;
     let mut builder = Builder::new(file, context)?;
     let lights = file.lights.iter().map(light).collect::<Result<Vec<_>>>()?;
     // Every named solid is checked, whether or not an object uses it, so a mistake
@@ -566,6 +572,26 @@ fn light(def: &Spanned<LightDef>) -> Result<Light> {
     }
 }
 
+/// `s0 op s1 op ...` for an associative `op` (union, intersection) as a balanced tree,
+/// so that a list of 10,000 operands is 14 levels deep, not 10,000 (each level is a
+/// stack frame of every ray's walk). For two and three operands it is the left fold
+/// (`(s0 op s1) op s2`), as before.
+fn balanced(op: SetOp, mut operands: Vec<Solid>) -> Solid {
+    // Pairs are joined level by level, left to right; an odd one out moves up as is.
+    while operands.len() > 1 {
+        let mut next = Vec::with_capacity(operands.len().div_ceil(2));
+        let mut pairs = operands.into_iter();
+        while let Some(a) = pairs.next() {
+            next.push(match pairs.next() {
+                Some(b) => Solid::csg(op, a, b),
+                None => a,
+            });
+        }
+        operands = next;
+    }
+    operands.pop().expect("a set operation has operands")
+}
+
 /// Resolves solids by name and hands out surface tags.
 struct Builder<'a> {
     solids: HashMap<&'a str, &'a Spanned<NodeDef>>,
@@ -581,6 +607,10 @@ struct Builder<'a> {
     base: PathBuf,
     /// Mesh files loaded so far: instances share one mesh and one BVH.
     meshes: HashMap<MeshKey, Arc<Mesh>>,
+    /// Named solids built so far, by name and inherited material: every further use
+    /// shares the one built (a clone of a [`Solid`] shares its nodes), so a file that
+    /// names a solid twice at each of 30 levels builds 30 solids, not 2^30.
+    built: HashMap<(&'a str, Option<SurfaceTag>), (Solid, DVec3)>,
 }
 
 /// What a mesh read from a file depends on: its path, default tag, whether that tag
@@ -613,6 +643,7 @@ impl<'a> Builder<'a> {
             frame: context.frame,
             base: context.base.to_path_buf(),
             meshes: HashMap::new(),
+            built: HashMap::new(),
         })
     }
 
@@ -1001,22 +1032,18 @@ impl<'a> Builder<'a> {
             )
             .with_help("list named solids, e.g. difference = [\"donut\", \"ball\"]"));
         }
-        let mut acc = self.operand(&list[0], inherited)?;
-        let mut rest = Vec::with_capacity(list.len() - 1);
-        for name in &list[1..] {
-            rest.push(self.operand(name, inherited)?);
+        let mut operands = Vec::with_capacity(list.len());
+        for name in list {
+            operands.push(self.operand(name, inherited)?);
         }
-        if op == SetOp::Difference {
+        Ok(match op {
             // a - b - c = a - (b u c): one difference node, so one walk per ray.
-            let mut rest = rest.into_iter();
-            let first = rest.next().expect("at least two solids were checked above");
-            let cut = rest.fold(first, |u, s| Solid::csg(SetOp::Union, u, s));
-            return Ok(Solid::csg(SetOp::Difference, acc, cut));
-        }
-        for solid in rest {
-            acc = Solid::csg(op, acc, solid);
-        }
-        Ok(acc)
+            SetOp::Difference => {
+                let first = operands.remove(0);
+                Solid::csg(SetOp::Difference, first, balanced(SetOp::Union, operands))
+            }
+            op => balanced(op, operands),
+        })
     }
 
     /// A named solid used in a set operation: it must enclose a volume.
@@ -1064,10 +1091,15 @@ impl<'a> Builder<'a> {
                 "this reference closes the cycle",
             ));
         }
+        if let Some(built) = self.built.get(&(key, inherited)) {
+            return Ok(built.clone());
+        }
         self.stack.push(key);
         let built = self.node(def, inherited);
         self.stack.pop();
-        built
+        let built = built?;
+        self.built.insert((key, inherited), built.clone());
+        Ok(built)
     }
 
     fn material_tag(&self, name: &Spanned<String>) -> Result<SurfaceTag> {
@@ -1389,7 +1421,7 @@ fn open_range(v: &Spanned<f64>, lo: f64, hi: f64, what: &str) -> Result<f64> {
     }
 }
 
-fn int_in<T: TryFrom<i64>>(
+pub(crate) fn int_in<T: TryFrom<i64>>(
     v: Option<&Spanned<i64>>,
     default: i64,
     lo: i64,

@@ -19,6 +19,7 @@ pub(crate) struct SceneFile {
     pub camera: Option<Spanned<CameraDef>>,
     pub render: Option<RenderDef>,
     pub animation: Option<AnimationDef>,
+    pub limits: Option<LimitsDef>,
     #[serde(default)]
     pub materials: BTreeMap<Spanned<String>, Spanned<MaterialDef>>,
     #[serde(default)]
@@ -80,6 +81,14 @@ pub(crate) struct CameraDef {
 #[serde(deny_unknown_fields, rename_all = "kebab-case")]
 pub(crate) struct AnimationDef {
     pub frames: Option<Spanned<i64>>,
+}
+
+/// `[limits]`: how large a scene may grow (`docs/limits.md`).
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "kebab-case")]
+pub(crate) struct LimitsDef {
+    pub nesting: Option<Spanned<i64>>,
+    pub primitives: Option<Spanned<i64>>,
 }
 
 /// `[render]`: the lighting recursion's limits and media, and the background.

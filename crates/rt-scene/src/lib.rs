@@ -15,8 +15,10 @@
 mod build;
 mod error;
 mod format;
+mod graph;
 mod import;
 mod texels;
+mod text;
 
 pub use error::{ErrorKind, SceneError};
 pub use import::{

@@ -1,0 +1,264 @@
+//! The graph of named solids, checked before anything is built and without recursion
+//! (the file sets its depth): cycles, how deep names nest, and how many primitives
+//! the scene expands to when every use of a name counts.
+//!
+//! The build then recurses at most [`Limits::nesting`] levels, and builds each named
+//! solid once per inherited material (a DAG stays a DAG, see `build.rs`), so neither
+//! its stack nor its memory can be run up by a short file: a chain of 10,000 names is
+//! refused here, and so is `[solids.dN] union = ["dN-1", "dN-1"]` 30 levels deep (a
+//! 1.3 KB file that expands to 2^30 spheres).
+
+use crate::build::BuildError;
+use crate::format::{LimitsDef, NodeDef, SceneFile};
+use crate::text::{grouped, shown};
+use serde_spanned::Spanned;
+use std::collections::HashMap;
+
+/// The limits a scene is checked against (`[limits]` in the file; `docs/limits.md`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct Limits {
+    /// How deep named solids may nest in one another.
+    pub nesting: usize,
+    /// How many primitives (shapes and meshes) the scene may expand to, a named solid
+    /// counting once for every place that uses it.
+    pub primitives: u64,
+}
+
+/// The default of `[limits] nesting`.
+pub(crate) const NESTING: i64 = 64;
+/// The most `[limits] nesting` may say: the build recurses once per level, on a
+/// thread whose stack is sized for it.
+pub(crate) const MAX_NESTING: i64 = 1_000;
+/// The default of `[limits] primitives`.
+pub(crate) const PRIMITIVES: i64 = 1_000_000;
+/// The most `[limits] primitives` may say.
+pub(crate) const MAX_PRIMITIVES: i64 = 100_000_000;
+
+impl Limits {
+    /// The file's limits, checked against their ranges.
+    pub(crate) fn of(def: Option<&LimitsDef>) -> Result<Limits, BuildError> {
+        let def = def.map_or_else(LimitsDef::default, Clone::clone);
+        let nesting = crate::build::int_in(
+            def.nesting.as_ref(),
+            NESTING,
+            1,
+            MAX_NESTING,
+            "[limits] nesting",
+        )?;
+        let primitives = crate::build::int_in(
+            def.primitives.as_ref(),
+            PRIMITIVES,
+            1,
+            MAX_PRIMITIVES,
+            "[limits] primitives",
+        )?;
+        Ok(Limits {
+            nesting,
+            primitives,
+        })
+    }
+}
+
+/// The names a node refers to, in the order they appear.
+pub(crate) fn references(node: &NodeDef) -> impl Iterator<Item = &Spanned<String>> {
+    let lists = [
+        &node.union,
+        &node.intersection,
+        &node.difference,
+        &node.group,
+    ];
+    node.solid
+        .iter()
+        .chain(node.complement.iter())
+        .chain(lists.into_iter().flatten().flat_map(|l| l.get_ref().iter()))
+}
+
+/// What is known of a named solid once its references are done.
+#[derive(Clone, Copy)]
+enum State {
+    /// On the walk's path.
+    Open,
+    /// Done: its primitive count and its nesting height (1 for a solid that names none).
+    Done { primitives: u64, height: usize },
+}
+
+/// Checks the graph of `file`'s named solids and objects against `limits`: no cycle,
+/// no chain of names deeper than `limits.nesting`, and no more than
+/// `limits.primitives` primitives in all. Unknown names are left to the build, which
+/// suggests a known one.
+pub(crate) fn check(file: &SceneFile, limits: Limits) -> Result<(), BuildError> {
+    let index: HashMap<&str, (&Spanned<String>, &Spanned<NodeDef>)> = file
+        .solids
+        .iter()
+        .map(|(name, def)| (name.get_ref().as_str(), (name, def)))
+        .collect();
+    let mut state: HashMap<&str, State> = HashMap::with_capacity(index.len());
+    // Every named solid, in the order the build checks them, then the objects. A
+    // cycle anywhere is reported before a limit (a cycle of 10,000 names is first of
+    // all a cycle), so the walk goes on past the first limit exceeded.
+    let mut exceeded = None;
+    for name in file.solids.keys() {
+        walk(name.get_ref(), &index, &mut state, limits, &mut exceeded)?;
+    }
+    if let Some(err) = exceeded {
+        return Err(err);
+    }
+    let mut total = 0u64;
+    for object in &file.objects {
+        // The walk above kept every chain of names within the nesting limit.
+        total = total.saturating_add(sum(object.get_ref(), &state).0);
+        if total > limits.primitives {
+            return Err(too_many(
+                object.span(),
+                "the scene's objects",
+                total,
+                limits,
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// The primitive count and nesting height of a node's references, all done.
+fn sum(node: &NodeDef, state: &HashMap<&str, State>) -> (u64, usize) {
+    let mut refs = references(node).peekable();
+    if refs.peek().is_none() {
+        return (1, 0); // a primitive or a mesh
+    }
+    refs.fold((0, 0), |(n, h), name| {
+        match state.get(name.get_ref().as_str()) {
+            Some(State::Done { primitives, height }) => {
+                (n.saturating_add(*primitives), h.max(*height))
+            }
+            // Unknown (the build reports it) or still open (a cycle, reported first).
+            _ => (n, h),
+        }
+    })
+}
+
+/// The depth-first walk from named solid `root`, with an explicit stack.
+fn walk<'a>(
+    root: &'a str,
+    index: &HashMap<&'a str, (&'a Spanned<String>, &'a Spanned<NodeDef>)>,
+    state: &mut HashMap<&'a str, State>,
+    limits: Limits,
+    exceeded: &mut Option<BuildError>,
+) -> Result<(), BuildError> {
+    if state.contains_key(root) {
+        return Ok(());
+    }
+    // The path: each named solid with its references still to visit.
+    let mut path: Vec<(&'a str, Box<dyn Iterator<Item = &'a Spanned<String>> + 'a>)> = Vec::new();
+    let open = |name: &'a str, state: &mut HashMap<&'a str, State>| {
+        state.insert(name, State::Open);
+        let (_, def) = index[name];
+        (
+            name,
+            Box::new(references(def.get_ref())) as Box<dyn Iterator<Item = _>>,
+        )
+    };
+    path.push(open(root, state));
+    while let Some((name, refs)) = path.last_mut() {
+        let name = *name;
+        match refs.next() {
+            Some(reference) => {
+                let key = reference.get_ref().as_str();
+                match state.get(key) {
+                    Some(State::Done { .. }) => {}
+                    Some(State::Open) => {
+                        let start = path.iter().position(|(n, _)| *n == key).unwrap_or(0);
+                        let mut chain: Vec<&str> = path[start..].iter().map(|(n, _)| *n).collect();
+                        chain.push(key);
+                        return Err(BuildError::new(
+                            reference.span(),
+                            format!(
+                                "solid `{}` contains itself: {}",
+                                shown(key),
+                                chain_text(&chain)
+                            ),
+                            "this reference closes the cycle",
+                        ));
+                    }
+                    None if index.contains_key(key) => {
+                        if path.len() == limits.nesting && exceeded.is_none() {
+                            *exceeded = Some(too_deep(reference.span(), limits));
+                        }
+                        path.push(open(key, state));
+                    }
+                    None => {} // unknown: the build says so, with a suggestion
+                }
+            }
+            None => {
+                let (_, def) = index[name];
+                let (primitives, height) = sum(def.get_ref(), state);
+                state.insert(
+                    name,
+                    State::Done {
+                        primitives,
+                        height: height + 1,
+                    },
+                );
+                if primitives > limits.primitives && exceeded.is_none() {
+                    let (spanned, _) = index[name];
+                    let what = format!("solid `{}`", shown(name));
+                    *exceeded = Some(too_many(spanned.span(), &what, primitives, limits));
+                }
+                path.pop();
+            }
+        }
+    }
+    Ok(())
+}
+
+/// A chain of names for a message: all of a short one, the ends of a long one.
+fn chain_text(chain: &[&str]) -> String {
+    let show = |names: &[&str]| {
+        names
+            .iter()
+            .map(|n| shown(n))
+            .collect::<Vec<_>>()
+            .join(" -> ")
+    };
+    if chain.len() <= 8 {
+        show(chain)
+    } else {
+        format!(
+            "{} -> ... ({} more) ... -> {}",
+            show(&chain[..3]),
+            chain.len() - 6,
+            show(&chain[chain.len() - 3..])
+        )
+    }
+}
+
+fn too_deep(span: std::ops::Range<usize>, limits: Limits) -> BuildError {
+    BuildError::new(
+        span,
+        format!(
+            "named solids nest more than {} deep here (the limit `[limits] nesting`)",
+            limits.nesting
+        ),
+        "one level too many",
+    )
+    .with_help(format!(
+        "flatten the chain of names, or raise the limit: [limits] nesting = N, at most {}",
+        grouped(MAX_NESTING as u64)
+    ))
+}
+
+fn too_many(span: std::ops::Range<usize>, what: &str, count: u64, limits: Limits) -> BuildError {
+    BuildError::new(
+        span,
+        format!(
+            "{what} expands to {} primitives, more than the limit of {} (`[limits] primitives`)",
+            grouped(count),
+            grouped(limits.primitives)
+        ),
+        "expands to too many primitives",
+    )
+    .with_help(format!(
+        "every use of a named solid counts its primitives again; raise the limit with \
+         [limits] primitives = N, at most {}",
+        grouped(MAX_PRIMITIVES as u64)
+    ))
+}
