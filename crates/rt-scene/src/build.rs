@@ -19,6 +19,7 @@ use rt_optics::{
     ToneMap, TraceOptions, named_ior,
 };
 use serde_spanned::Spanned;
+use crate::text::{NAME_CHARS, shown};
 use std::collections::HashMap;
 use std::ops::Range;
 use std::path::{Path, PathBuf};
@@ -1058,7 +1059,7 @@ impl<'a> Builder<'a> {
         } else {
             Err(BuildError::new(
                 name.span(),
-                format!("`{}` has no inside, so it cannot take part in a set operation", name.get_ref()),
+                format!("`{}` has no inside, so it cannot take part in a set operation", shown(name.get_ref())),
                 "a ring, disc, group or open mesh",
             )
             .with_help("set operations need solids that enclose a volume; combine rings and discs with other solids in a `group`, and use `union` instead of a group inside set operations"))
@@ -1074,11 +1075,11 @@ impl<'a> Builder<'a> {
         let Some(def) = self.solids.get(key).copied() else {
             let mut err = BuildError::new(
                 name.span(),
-                format!("no solid named `{key}`"),
+                format!("no solid named `{}`", shown(key)),
                 "not defined in [solids]",
             );
             if let Some(near) = closest_name(key, self.solid_names.iter().copied()) {
-                err = err.with_help(format!("did you mean `{near}`?"));
+                err = err.with_help(format!("did you mean `{}`?", shown(near)));
             }
             return Err(err);
         };
@@ -1087,7 +1088,7 @@ impl<'a> Builder<'a> {
             chain.push(key);
             return Err(BuildError::new(
                 name.span(),
-                format!("solid `{key}` contains itself: {}", chain.join(" -> ")),
+                format!("solid `{}` contains itself: {}", shown(key), chain.iter().map(|n| shown(n)).collect::<Vec<_>>().join(" -> ")),
                 "this reference closes the cycle",
             ));
         }
@@ -1107,11 +1108,11 @@ impl<'a> Builder<'a> {
         self.material_tags.get(key).copied().ok_or_else(|| {
             let mut err = BuildError::new(
                 name.span(),
-                format!("no material named `{key}`"),
+                format!("no material named `{}`", shown(key)),
                 "not defined in [materials]",
             );
             if let Some(near) = closest_name(key, self.material_tags.keys().copied()) {
-                err = err.with_help(format!("did you mean `{near}`?"));
+                err = err.with_help(format!("did you mean `{}`?", shown(near)));
             }
             err
         })
@@ -1322,8 +1323,18 @@ fn shape_keys(node: &NodeDef) -> Vec<(&'static str, Range<usize>)> {
 }
 
 /// The known name nearest to `name` by edit distance, if it is a plausible typo.
+/// Names longer than [`NAME_CHARS`] characters get no suggestion (the distance costs
+/// the product of the lengths), nor do names whose lengths alone differ too much.
 fn closest_name<'n>(name: &str, known: impl Iterator<Item = &'n str>) -> Option<&'n str> {
+    let len = name.chars().count();
+    if len > NAME_CHARS {
+        return None;
+    }
     known
+        .filter(|k| {
+            let k_len = k.chars().count();
+            k_len <= NAME_CHARS && len.abs_diff(k_len) <= 2.max(k_len / 3)
+        })
         .map(|k| (edit_distance(name, k), k))
         .filter(|(d, k)| *d <= 2.max(k.len() / 3))
         .min()

@@ -180,9 +180,6 @@ fn walk<'a>(
                         ));
                     }
                     None if index.contains_key(key) => {
-                        if path.len() == limits.nesting && exceeded.is_none() {
-                            *exceeded = Some(too_deep(reference.span(), limits));
-                        }
                         path.push(open(key, state));
                     }
                     None => {} // unknown: the build says so, with a suggestion
@@ -198,8 +195,11 @@ fn walk<'a>(
                         height: height + 1,
                     },
                 );
+                let (spanned, _) = index[name];
+                if height >= limits.nesting && exceeded.is_none() {
+                    *exceeded = Some(too_deep(spanned.span(), limits));
+                }
                 if primitives > limits.primitives && exceeded.is_none() {
-                    let (spanned, _) = index[name];
                     let what = format!("solid `{}`", shown(name));
                     *exceeded = Some(too_many(spanned.span(), &what, primitives, limits));
                 }
@@ -238,7 +238,7 @@ fn too_deep(span: std::ops::Range<usize>, limits: Limits) -> BuildError {
             "named solids nest more than {} deep here (the limit `[limits] nesting`)",
             limits.nesting
         ),
-        "one level too many",
+        "this solid is one level too many",
     )
     .with_help(format!(
         "flatten the chain of names, or raise the limit: [limits] nesting = N, at most {}",

@@ -1,0 +1,150 @@
+//! Hostile and careless input, class by class (issue 17): every case finishes in
+//! seconds with its documented outcome (`docs/limits.md`), never an abort, a hang or
+//! a runaway allocation. Scenes are generated here at the sizes the issue measured.
+
+use rt_scene::{ErrorKind, LoadedScene, SceneError};
+use tests::render;
+
+fn parse(src: &str) -> Result<LoadedScene, SceneError> {
+    rt_scene::parse(src, "hostile.toml")
+}
+
+/// The one-line error of a scene that must be refused as invalid.
+fn refused(src: &str) -> String {
+    match parse(src) {
+        Ok(_) => panic!("the scene was accepted"),
+        Err(err) => {
+            assert_eq!(err.kind(), ErrorKind::Invalid, "{}", err.one_line());
+            err.one_line()
+        }
+    }
+}
+
+const BALL: &str = "[solids.s0]\nsphere = { radius = 1, center = [0, 0, -5] }\n";
+
+/// A chain of `n` named solids, each referring to the one before by `link` (a
+/// format string with `{}` for the previous name), and an object using the last.
+fn chain(n: usize, link: &str) -> String {
+    let mut src = String::from(BALL);
+    src.push_str("[solids.other]\nsphere = { radius = 0.5, center = [0, 1, -5] }\n");
+    for i in 1..n {
+        let prev = format!("\"s{}\"", i - 1);
+        src.push_str(&format!("[solids.s{i}]\n{}\n", link.replace("{}", &prev)));
+    }
+    src.push_str(&format!("[[objects]]\nsolid = \"s{}\"\n", n - 1));
+    src
+}
+
+#[test]
+fn chains_of_ten_thousand_names_are_refused_at_the_nesting_limit() {
+    for link in [
+        "solid = {}",
+        "union = [{}, \"other\"]",
+        "group = [{}, \"other\"]",
+        "difference = [{}, \"other\"]",
+        "complement = {}",
+        "solid = {}\ntransform = [{ translate = [0.001, 0, 0] }]",
+    ] {
+        let message = refused(&chain(10_000, link));
+        assert!(
+            message.contains("named solids nest more than 64 deep"),
+            "{link}: {message}"
+        );
+    }
+}
+
+#[test]
+fn a_cycle_of_ten_thousand_names_is_reported_as_a_cycle() {
+    let mut src = String::new();
+    for i in 0..10_000 {
+        src.push_str(&format!("[solids.c{i}]\nsolid = \"c{}\"\n", (i + 1) % 10_000));
+    }
+    let message = refused(&src);
+    assert!(
+        message.ends_with("solid `c0` contains itself: c0 -> c1 -> c2 -> ... (9995 more) ... -> c9998 -> c9999 -> c0"),
+        "{message}"
+    );
+}
+
+#[test]
+fn a_raised_nesting_limit_builds_and_renders_a_thousand_levels() {
+    // Every kind of node, a thousand levels deep, built and traced on test threads
+    // (2 MB stacks).
+    let kinds = [
+        "difference = [{}, \"other\"]",
+        "complement = {}",
+        "intersection = [{}, \"big\"]",
+        "union = [{}, \"other\"]",
+    ];
+    let mut src = String::from("[limits]\nnesting = 1000\n[solids.big]\nsphere = { radius = 100 }\n");
+    src.push_str(BALL);
+    src.push_str("[solids.other]\nsphere = { radius = 0.5, center = [0, 1, -5] }\n");
+    for i in 1..1000 {
+        let link = kinds[i % 4].replace("{}", &format!("\"s{}\"", i - 1));
+        src.push_str(&format!("[solids.s{i}]\n{link}\ntransform = [{{ rotate-x = 0.01 }}]\n"));
+    }
+    src.push_str("[[objects]]\nsolid = \"s999\"\n");
+    let loaded = parse(&src).unwrap_or_else(|e| panic!("{}", e.one_line()));
+    let film = render(&loaded, 4, 3, 1);
+    assert_eq!(film.width(), 4);
+    // One level more than the raised limit is refused.
+    let src = src.replace("nesting = 1000", "nesting = 998");
+    assert!(refused(&src).contains("nest more than 998 deep"));
+    // And the limit itself has a ceiling.
+    let src = src.replace("nesting = 998", "nesting = 1001");
+    assert!(refused(&src).contains("[limits] nesting 1001 is out of range"));
+}
+
+#[test]
+fn set_operations_of_thousands_of_operands_render() {
+    for (op, n) in [("union", 6_000), ("difference", 10_000), ("intersection", 6_000)] {
+        let operands = vec!["\"s0\""; n].join(", ");
+        let src = format!("{BALL}[[objects]]\n{op} = [{operands}]\n");
+        let loaded = parse(&src).unwrap_or_else(|e| panic!("{op}: {}", e.one_line()));
+        let film = render(&loaded, 4, 3, 1);
+        assert_eq!(film.height(), 3);
+    }
+}
+
+#[test]
+fn doubling_names_thirty_times_is_refused_at_the_primitive_limit() {
+    for op in ["union", "group"] {
+        let mut src = String::from(BALL);
+        for i in 1..=30 {
+            src.push_str(&format!("[solids.s{i}]\n{op} = [\"s{0}\", \"s{0}\"]\n", i - 1));
+        }
+        src.push_str("[[objects]]\nsolid = \"s30\"\n");
+        let message = refused(&src);
+        assert!(
+            message.contains(
+                "solid `s20` expands to 1,048,576 primitives, more than the limit of 1,000,000"
+            ),
+            "{op}: {message}"
+        );
+        // Within the limit, a shared solid is built once: 16 levels, 65,536 spheres
+        // when expanded, load at once (and the scene holds 17 nodes, not 131,071).
+        let src = src
+            .split("[solids.s17]")
+            .next()
+            .expect("the file has 30 levels")
+            .to_owned()
+            + "[[objects]]\nsolid = \"s16\"\n";
+        let loaded = parse(&src).unwrap_or_else(|e| panic!("{op}: {}", e.one_line()));
+        assert_eq!(loaded.scene.geometry.len(), 1);
+    }
+}
+
+#[test]
+fn names_in_messages_are_escaped_and_shortened() {
+    let evil = "a\u{1b}]0;owned\u{7}b";
+    let src = format!("[[objects]]\nsolid = \"{}\"\n", evil.replace('\u{1b}', "\\u001b").replace('\u{7}', "\\u0007"));
+    let message = refused(&src);
+    assert!(!message.contains('\u{1b}') && !message.contains('\u{7}'), "{message:?}");
+    assert!(message.contains("a\\u{1b}]0;owned\\u{7}b"), "{message}");
+    let long = "n".repeat(30_000);
+    let src = format!("[solids.{long}x]\nsphere = {{ radius = 1 }}\n[[objects]]\nsolid = \"{long}\"\n");
+    let start = std::time::Instant::now();
+    let message = refused(&src);
+    assert!(message.len() < 400, "{} bytes", message.len());
+    assert!(start.elapsed().as_secs() < 5);
+}
