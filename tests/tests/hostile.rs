@@ -57,7 +57,10 @@ fn chains_of_ten_thousand_names_are_refused_at_the_nesting_limit() {
 fn a_cycle_of_ten_thousand_names_is_reported_as_a_cycle() {
     let mut src = String::new();
     for i in 0..10_000 {
-        src.push_str(&format!("[solids.c{i}]\nsolid = \"c{}\"\n", (i + 1) % 10_000));
+        src.push_str(&format!(
+            "[solids.c{i}]\nsolid = \"c{}\"\n",
+            (i + 1) % 10_000
+        ));
     }
     let message = refused(&src);
     assert!(
@@ -76,12 +79,15 @@ fn a_raised_nesting_limit_builds_and_renders_a_thousand_levels() {
         "intersection = [{}, \"big\"]",
         "union = [{}, \"other\"]",
     ];
-    let mut src = String::from("[limits]\nnesting = 1000\n[solids.big]\nsphere = { radius = 100 }\n");
+    let mut src =
+        String::from("[limits]\nnesting = 1000\n[solids.big]\nsphere = { radius = 100 }\n");
     src.push_str(BALL);
     src.push_str("[solids.other]\nsphere = { radius = 0.5, center = [0, 1, -5] }\n");
     for i in 1..1000 {
         let link = kinds[i % 4].replace("{}", &format!("\"s{}\"", i - 1));
-        src.push_str(&format!("[solids.s{i}]\n{link}\ntransform = [{{ rotate-x = 0.01 }}]\n"));
+        src.push_str(&format!(
+            "[solids.s{i}]\n{link}\ntransform = [{{ rotate-x = 0.01 }}]\n"
+        ));
     }
     src.push_str("[[objects]]\nsolid = \"s999\"\n");
     let loaded = parse(&src).unwrap_or_else(|e| panic!("{}", e.one_line()));
@@ -97,7 +103,11 @@ fn a_raised_nesting_limit_builds_and_renders_a_thousand_levels() {
 
 #[test]
 fn set_operations_of_thousands_of_operands_render() {
-    for (op, n) in [("union", 6_000), ("difference", 10_000), ("intersection", 6_000)] {
+    for (op, n) in [
+        ("union", 6_000),
+        ("difference", 10_000),
+        ("intersection", 6_000),
+    ] {
         let operands = vec!["\"s0\""; n].join(", ");
         let src = format!("{BALL}[[objects]]\n{op} = [{operands}]\n");
         let loaded = parse(&src).unwrap_or_else(|e| panic!("{op}: {}", e.one_line()));
@@ -111,7 +121,10 @@ fn doubling_names_thirty_times_is_refused_at_the_primitive_limit() {
     for op in ["union", "group"] {
         let mut src = String::from(BALL);
         for i in 1..=30 {
-            src.push_str(&format!("[solids.s{i}]\n{op} = [\"s{0}\", \"s{0}\"]\n", i - 1));
+            src.push_str(&format!(
+                "[solids.s{i}]\n{op} = [\"s{0}\", \"s{0}\"]\n",
+                i - 1
+            ));
         }
         src.push_str("[[objects]]\nsolid = \"s30\"\n");
         let message = refused(&src);
@@ -137,14 +150,66 @@ fn doubling_names_thirty_times_is_refused_at_the_primitive_limit() {
 #[test]
 fn names_in_messages_are_escaped_and_shortened() {
     let evil = "a\u{1b}]0;owned\u{7}b";
-    let src = format!("[[objects]]\nsolid = \"{}\"\n", evil.replace('\u{1b}', "\\u001b").replace('\u{7}', "\\u0007"));
+    let src = format!(
+        "[[objects]]\nsolid = \"{}\"\n",
+        evil.replace('\u{1b}', "\\u001b")
+            .replace('\u{7}', "\\u0007")
+    );
     let message = refused(&src);
-    assert!(!message.contains('\u{1b}') && !message.contains('\u{7}'), "{message:?}");
+    assert!(
+        !message.contains('\u{1b}') && !message.contains('\u{7}'),
+        "{message:?}"
+    );
     assert!(message.contains("a\\u{1b}]0;owned\\u{7}b"), "{message}");
     let long = "n".repeat(30_000);
-    let src = format!("[solids.{long}x]\nsphere = {{ radius = 1 }}\n[[objects]]\nsolid = \"{long}\"\n");
+    let src =
+        format!("[solids.{long}x]\nsphere = {{ radius = 1 }}\n[[objects]]\nsolid = \"{long}\"\n");
     let start = std::time::Instant::now();
     let message = refused(&src);
     assert!(message.len() < 400, "{} bytes", message.len());
     assert!(start.elapsed().as_secs() < 5);
+}
+
+/// The diagnostic as a terminal shows it (miette's graphical report, no colour).
+fn report(err: SceneError) -> String {
+    let mut out = String::new();
+    miette::GraphicalReportHandler::new_themed(miette::GraphicalTheme::unicode_nocolor())
+        .render_report(&mut out, &err)
+        .expect("renders");
+    out
+}
+
+#[test]
+fn errors_on_long_lines_are_shown_by_a_window_around_them() {
+    // Past column 65,535 (miette's formatter panicked there), and on a 20 MB line.
+    let src = format!(
+        "[[objects]]\nsphere = {{ radius = 1, center = [0, 0, -5] }}{}, bogus = 3\n",
+        " ".repeat(70_000)
+    );
+    let err = parse(&src).expect_err("a syntax error");
+    assert_eq!(err.line_column(), Some((2, 70_045)));
+    let shown = report(err);
+    assert!(shown.contains("hostile.toml:2:70045"), "{shown}");
+    assert!(shown.len() < 2_000, "{} bytes shown", shown.len());
+    let src = format!(
+        "[[objects]]\nsphere = {{ radius = 1, center = [{}0] }}\n",
+        "0, ".repeat(2_000_000)
+    );
+    let start = std::time::Instant::now();
+    let err = parse(&src).expect_err("too many numbers");
+    let shown = report(err);
+    assert!(shown.len() < 2_000, "{} bytes shown", shown.len());
+    assert!(shown.contains("…"), "{shown}");
+    assert!(start.elapsed().as_secs() < 10);
+}
+
+#[test]
+fn control_characters_of_the_file_never_reach_the_terminal() {
+    let src = "[[objects]]\nsphere = { radius = -1 } # \u{1b}]0;owned\u{7}\u{1b}[2J\n";
+    let shown = report(parse(src).expect_err("a negative radius"));
+    assert!(
+        !shown.contains('\u{1b}') && !shown.contains('\u{7}'),
+        "{shown:?}"
+    );
+    assert!(shown.contains("␛]0;owned␇␛[2J"), "{shown}");
 }

@@ -6,6 +6,7 @@ use crate::format::{
     MeshDef, NodeDef, PolyhedronDef, RenderDef, SceneFile, ShadowDef, StepDef, TextureDef,
     TextureKind, ToneMapDef, Vec3,
 };
+use crate::text::{NAME_CHARS, shown};
 use crate::{ImportOptions, LoadedScene, MaterialTags, SceneError, load_mesh};
 use rt_geom::mesh::polyhedra;
 use rt_geom::{
@@ -19,7 +20,6 @@ use rt_optics::{
     ToneMap, TraceOptions, named_ior,
 };
 use serde_spanned::Spanned;
-use crate::text::{NAME_CHARS, shown};
 use std::collections::HashMap;
 use std::ops::Range;
 use std::path::{Path, PathBuf};
@@ -1088,7 +1088,15 @@ impl<'a> Builder<'a> {
             chain.push(key);
             return Err(BuildError::new(
                 name.span(),
-                format!("solid `{}` contains itself: {}", shown(key), chain.iter().map(|n| shown(n)).collect::<Vec<_>>().join(" -> ")),
+                format!(
+                    "solid `{}` contains itself: {}",
+                    shown(key),
+                    chain
+                        .iter()
+                        .map(|n| shown(n))
+                        .collect::<Vec<_>>()
+                        .join(" -> ")
+                ),
                 "this reference closes the cycle",
             ));
         }

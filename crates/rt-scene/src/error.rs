@@ -1,7 +1,8 @@
 //! Scene-file errors: what went wrong, where (file, line, column, snippet), and what
 //! was expected.
 
-use miette::{Diagnostic, NamedSource, SourceSpan};
+use crate::text::escaped;
+use miette::{Diagnostic, MietteError, MietteSpanContents, SourceCode, SourceSpan, SpanContents};
 use std::ops::Range;
 
 /// Which kind of failure a [`SceneError`] is; front ends map it to an exit code.
@@ -32,7 +33,7 @@ struct Details {
     file: String,
     message: String,
     #[source_code]
-    source_code: NamedSource<String>,
+    source_code: Excerpt,
     #[label("{label}")]
     span: Option<SourceSpan>,
     label: String,
@@ -61,7 +62,7 @@ impl SceneError {
             kind,
             file: file.to_owned(),
             message,
-            source_code: NamedSource::new(file, String::new()),
+            source_code: Excerpt::empty(file),
             span: None,
             label: String::new(),
             help,
@@ -79,17 +80,30 @@ impl SceneError {
         label: String,
         help: Option<String>,
     ) -> Self {
-        let span = clamp_span(src, span);
+        Self::in_window(file, &Window::whole(src), span, message, label, help)
+    }
+
+    /// An invalid file, at `span` (of the whole file's bytes), shown in `window`, a
+    /// part of the text around it.
+    pub(crate) fn in_window(
+        file: &str,
+        window: &Window<'_>,
+        span: Range<usize>,
+        message: String,
+        label: String,
+        help: Option<String>,
+    ) -> Self {
+        let (source_code, span, location) = Excerpt::of(file, window, span);
         Self(Box::new(Details {
             kind: ErrorKind::Invalid,
             file: file.to_owned(),
-            message,
-            source_code: NamedSource::new(file, src.to_owned()).with_language("toml"),
-            location: Some(line_column(src, span.start)),
+            message: escaped(&message).into_owned(),
+            source_code,
+            location: Some(location),
             related: Vec::new(),
             span: Some(span.into()),
-            label,
-            help,
+            label: escaped(&label).into_owned(),
+            help: help.map(|h| escaped(&h).into_owned()),
         }))
     }
 
@@ -120,31 +134,6 @@ impl SceneError {
             format!("cannot read {what} `{file}`: {err}"),
             None,
         )
-    }
-
-    /// An invalid mesh or material file, with the byte range of the offending text.
-    /// Takes the text by value: a mesh file can be large, and the importer has no
-    /// further use for it.
-    pub(crate) fn invalid_text(
-        file: &str,
-        src: String,
-        span: Range<usize>,
-        message: String,
-        label: String,
-        help: Option<String>,
-    ) -> Self {
-        let span = clamp_span(&src, span);
-        Self(Box::new(Details {
-            kind: ErrorKind::Invalid,
-            file: file.to_owned(),
-            message,
-            location: Some(line_column(&src, span.start)),
-            related: Vec::new(),
-            source_code: NamedSource::new(file, src),
-            span: Some(span.into()),
-            label,
-            help,
-        }))
     }
 
     /// An invalid file with no place in text (binary data, or the file as a whole).
@@ -283,6 +272,200 @@ fn toml_expected(expected: &str) -> &str {
     }
 }
 
+/// A part of a file's text that an error is shown in: whole lines (the first may
+/// start inside a line), with where it lies in the file.
+pub(crate) struct Window<'t> {
+    /// The text.
+    pub text: &'t str,
+    /// The byte offset of `text` in the file.
+    pub offset: usize,
+    /// The 0-based line of the file that `text` starts on.
+    pub line: usize,
+    /// The characters of that line before `text` starts.
+    pub column: usize,
+}
+
+impl<'t> Window<'t> {
+    /// All of `text`.
+    pub(crate) fn whole(text: &'t str) -> Self {
+        Window {
+            text,
+            offset: 0,
+            line: 0,
+            column: 0,
+        }
+    }
+}
+
+/// The lines shown before and after the one an error is on.
+const CONTEXT_LINES: usize = 2;
+/// The most characters of a line an excerpt shows: of the error's line, a window
+/// around the error; of the others, their start.
+const LINE_CHARS: usize = 160;
+/// Of an error's line too long to show whole, the characters shown before the error
+/// when the error lies beyond the first [`LINE_CHARS`] less [`AFTER_CHARS`].
+const BEFORE_CHARS: usize = 60;
+/// The characters an excerpt shows from the error on, at least.
+const AFTER_CHARS: usize = 80;
+
+/// The text an error is shown in: a few lines around it, each at most [`LINE_CHARS`]
+/// characters long (a cut is marked `…`), control characters shown as their Unicode
+/// pictures (`␀`, `␛`), so that a 20 MB line or a gigabyte file prints as a few
+/// lines and a file's bytes never reach the terminal raw. Line numbers are the file's.
+#[derive(Debug)]
+struct Excerpt {
+    name: String,
+    text: String,
+    /// The file's 0-based line that `text` starts on.
+    line: usize,
+    /// The 0-based line of `text` the error is on, and the error's 0-based column
+    /// in the file's line (which the header reports).
+    error_line: usize,
+    column: usize,
+}
+
+impl Excerpt {
+    fn empty(name: &str) -> Self {
+        Excerpt {
+            name: name.to_owned(),
+            text: String::new(),
+            line: 0,
+            error_line: 0,
+            column: 0,
+        }
+    }
+
+    /// The excerpt of `window` around `span` (byte offsets in the file), the span in
+    /// the excerpt's text, and the 1-based line and column (in characters) of the
+    /// span's start.
+    fn of(
+        name: &str,
+        window: &Window<'_>,
+        span: Range<usize>,
+    ) -> (Self, Range<usize>, (usize, usize)) {
+        let text = window.text;
+        let rel = |at: usize| at.saturating_sub(window.offset);
+        let span = clamp_span(text, rel(span.start)..rel(span.end));
+        let line_start = text[..span.start].rfind('\n').map_or(0, |i| i + 1);
+        let line_end = text[span.start..]
+            .find('\n')
+            .map_or(text.len(), |i| span.start + i);
+        let before = &text[..line_start];
+        let line = window.line + before.matches('\n').count();
+        // The characters of the file's line before the window, if it starts in it.
+        let outside = if line_start == 0 { window.column } else { 0 };
+        let column = outside + text[line_start..span.start].chars().count();
+        let mut above: Vec<&str> = before
+            .strip_suffix('\n')
+            .map_or(Vec::new(), |b| b.rsplit('\n').take(CONTEXT_LINES).collect());
+        above.reverse();
+        let below: Vec<&str> = text.get(line_end + 1..).map_or(Vec::new(), |rest| {
+            rest.lines().take(CONTEXT_LINES).collect()
+        });
+        let mut out = String::new();
+        for l in &above {
+            push_shown(&mut out, l);
+            out.push('\n');
+        }
+        // The error's line, from a little before the span.
+        let error_line = &text[line_start..line_end];
+        let in_line = span.start - line_start;
+        let error_column = error_line[..in_line].chars().count();
+        let fits = error_line.len() <= LINE_CHARS || error_line.chars().count() <= LINE_CHARS;
+        let skip = if fits || error_column + AFTER_CHARS <= LINE_CHARS {
+            0
+        } else {
+            error_column - BEFORE_CHARS
+        };
+        let from = error_line
+            .char_indices()
+            .nth(skip)
+            .map_or(error_line.len(), |(i, _)| i);
+        if skip + outside > 0 {
+            out.push('…');
+        }
+        let span_start = out.len() + shown_len(&error_line[from..in_line]);
+        let shown_end = push_shown(&mut out, &error_line[from..]);
+        let span_end = span.end.clamp(span.start, line_end) - line_start;
+        let span_end = span_start + shown_len(&error_line[in_line..span_end]);
+        // A span cut with its line takes the `…` in.
+        let span_end = if span_end > shown_end {
+            out.len()
+        } else {
+            span_end
+        };
+        for l in &below {
+            out.push('\n');
+            push_shown(&mut out, l);
+        }
+        let excerpt = Excerpt {
+            name: name.to_owned(),
+            text: out,
+            line: line - above.len(),
+            error_line: above.len(),
+            column,
+        };
+        (excerpt, span_start..span_end, (line + 1, column + 1))
+    }
+}
+
+/// A character as an excerpt shows it: control characters (but tabs) as their Unicode
+/// pictures (U+2400 on; DEL as U+2421), other hidden ones (see `text.rs`) as `�`.
+fn shown_char(c: char) -> char {
+    match c {
+        '\t' => c,
+        '\u{0}'..='\u{1f}' => char::from_u32(0x2400 + u32::from(c)).unwrap_or('�'),
+        '\u{7f}' => '\u{2421}',
+        c if crate::text::hidden(c) => '�',
+        c => c,
+    }
+}
+
+/// The bytes `s` takes once shown.
+fn shown_len(s: &str) -> usize {
+    s.chars().map(|c| shown_char(c).len_utf8()).sum()
+}
+
+/// Appends `s` (without a final `\r`) as shown, cut after [`LINE_CHARS`] characters
+/// with `…`; returns the length of `out` before any `…`.
+fn push_shown(out: &mut String, s: &str) -> usize {
+    for (n, c) in s.trim_end_matches('\r').chars().enumerate() {
+        if n == LINE_CHARS {
+            let end = out.len();
+            out.push('…');
+            return end;
+        }
+        out.push(shown_char(c));
+    }
+    out.len()
+}
+
+impl SourceCode for Excerpt {
+    fn read_span<'a>(
+        &'a self,
+        span: &SourceSpan,
+        before: usize,
+        after: usize,
+    ) -> Result<Box<dyn SpanContents<'a> + 'a>, MietteError> {
+        let inner = self.text.read_span(span, before, after)?;
+        // The header's place (the span read with no context) is the file's column.
+        let column = if before == 0 && after == 0 && inner.line() == self.error_line {
+            self.column
+        } else {
+            inner.column()
+        };
+        let contents = MietteSpanContents::new_named(
+            self.name.clone(),
+            inner.data(),
+            *inner.span(),
+            inner.line() + self.line,
+            column,
+            inner.line_count(),
+        );
+        Ok(Box::new(contents))
+    }
+}
+
 /// Keeps a span inside the text and on character boundaries.
 fn clamp_span(src: &str, span: Range<usize>) -> Range<usize> {
     let fix = |mut i: usize| {
@@ -294,14 +477,6 @@ fn clamp_span(src: &str, span: Range<usize>) -> Range<usize> {
     };
     let start = fix(span.start);
     start..fix(span.end).max(start)
-}
-
-/// The 1-based line and column (in characters) of byte offset `at`.
-fn line_column(src: &str, at: usize) -> (usize, usize) {
-    let before = &src[..at];
-    let line = before.matches('\n').count() + 1;
-    let line_start = before.rfind('\n').map_or(0, |i| i + 1);
-    (line, before[line_start..].chars().count() + 1)
 }
 
 #[cfg(test)]
@@ -326,9 +501,12 @@ mod tests {
     #[test]
     fn line_and_column_count_from_one() {
         let src = "a = 1\nbé = 2\n";
-        assert_eq!(line_column(src, 0), (1, 1));
-        assert_eq!(line_column(src, 6), (2, 1));
-        assert_eq!(line_column(src, 9), (2, 3));
+        let at = |at: usize| {
+            SceneError::invalid("f", src, at..at, String::new(), String::new(), None).line_column()
+        };
+        assert_eq!(at(0), Some((1, 1)));
+        assert_eq!(at(6), Some((2, 1)));
+        assert_eq!(at(9), Some((2, 3)));
         assert_eq!(clamp_span(src, 8..100), 7..src.len());
     }
 

@@ -136,6 +136,9 @@ fn sum(node: &NodeDef, state: &HashMap<&str, State>) -> (u64, usize) {
     })
 }
 
+/// The references of a named solid on the walk's path still to visit.
+type Refs<'a> = Box<dyn Iterator<Item = &'a Spanned<String>> + 'a>;
+
 /// The depth-first walk from named solid `root`, with an explicit stack.
 fn walk<'a>(
     root: &'a str,
@@ -148,7 +151,7 @@ fn walk<'a>(
         return Ok(());
     }
     // The path: each named solid with its references still to visit.
-    let mut path: Vec<(&'a str, Box<dyn Iterator<Item = &'a Spanned<String>> + 'a>)> = Vec::new();
+    let mut path: Vec<(&'a str, Refs<'a>)> = Vec::new();
     let open = |name: &'a str, state: &mut HashMap<&'a str, State>| {
         state.insert(name, State::Open);
         let (_, def) = index[name];

@@ -695,7 +695,7 @@ fn gzip_compressed_files_round_trip() {
 /// gzip stream, then a byte that is not UTF-8, then the first problem in the text;
 /// and a face's problem is placed at its word in the decompressed text.
 #[test]
-fn streamed_files_report_what_a_whole_file_reader_would() {
+fn streamed_files_report_the_first_problem_in_file_order() {
     let dir = tempfile::tempdir().expect("temporary folder");
     let write = |name: &str, bytes: &[u8]| {
         let path = dir.path().join(name);
@@ -734,7 +734,8 @@ fn streamed_files_report_what_a_whole_file_reader_would() {
         )
     );
 
-    // A bad statement early, and the gzip stream cut short later: the cut is reported.
+    // A bad statement early, and the gzip stream cut short later: the statement is
+    // reported (the file is not read past it, nor again whole to show it).
     let mut long = String::from("v 0 0 0\nvx 1 0 0\n");
     for i in 0..20_000 {
         long.push_str(&format!("v {i} {} 0.5\n", i % 7));
@@ -744,19 +745,29 @@ fn streamed_files_report_what_a_whole_file_reader_would() {
     let path = write("cut.obj.gz", &packed[..packed.len() * 3 / 4]);
     assert_eq!(
         one_line(&path),
+        format!("{}:2:1: unknown OBJ statement `vx`", name_of(&path))
+    );
+    // Cut before any problem, the cut is.
+    let good = long.replace("vx", "v");
+    let packed = gzip(good.as_bytes());
+    let path = write("cut-good.obj.gz", &packed[..packed.len() * 3 / 4]);
+    assert_eq!(
+        one_line(&path),
         format!("{}: the gzip data is truncated", name_of(&path))
     );
-    // Uncut, the bad statement is.
-    let path = write("whole.obj.gz", &packed);
+
+    // A bad statement on line 2 and a byte that is not UTF-8 on line 4: the first.
+    let mut bytes = b"v 0 0 0\nvx 1 0 0\nv 0 1 0\n# caf".to_vec();
+    bytes.extend([0xe9, b'\n']);
+    let path = write("latin1.obj", &bytes);
     assert_eq!(
         one_line(&path),
         format!("{}:2:1: unknown OBJ statement `vx`", name_of(&path))
     );
-
-    // A bad statement on line 2 and a byte that is not UTF-8 on line 4: the byte.
-    let mut bytes = b"v 0 0 0\nvx 1 0 0\nv 0 1 0\n# caf".to_vec();
+    // Without the statement, the byte, placed at its character.
+    let mut bytes = b"v 0 0 0\nv 1 0 0\nv 0 1 0\n# caf".to_vec();
     bytes.extend([0xe9, b'\n']);
-    let path = write("latin1.obj", &bytes);
+    let path = write("latin1-only.obj", &bytes);
     assert_eq!(
         one_line(&path),
         format!("{}:4:6: the file is not UTF-8 text", name_of(&path))

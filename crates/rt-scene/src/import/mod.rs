@@ -33,11 +33,11 @@ mod ply;
 mod stream;
 
 use crate::SceneError;
+use crate::error::Window;
 use rt_geom::{Mesh, MeshBuilder, MeshError, SurfaceTag};
 use rt_math::{DVec2, DVec3};
 use rt_optics::Rgb;
 use std::fmt;
-use std::io::Read;
 use std::ops::Range;
 use std::path::Path;
 use stream::{Input, Origin};
@@ -304,29 +304,18 @@ fn gzip_size_hint(trailer: Option<[u8; 4]>, compressed: usize) -> usize {
         .min(compressed.saturating_mul(64))
 }
 
-/// The decompressed bytes of gzip `data` (all its members), or the error for a
-/// stream that is not gzip, or is truncated or corrupt.
-fn gunzip(data: &[u8], name: &str) -> Result<Vec<u8>, SceneError> {
-    if !data.starts_with(&GZIP_MAGIC) {
-        return Err(not_gzip(name));
-    }
-    // Reserving the size the trailer claims saves the doubling growth of the output
-    // (which at its worst holds three times the text).
-    let mut out = Vec::with_capacity(gzip_size_hint(data.last_chunk::<4>().copied(), data.len()));
-    // All members, as `gzip -d` does; the output grows with the data actually
-    // decompressed beyond the hint.
-    flate2::read::MultiGzDecoder::new(data)
-        .read_to_end(&mut out)
-        .map_err(|e| {
-            let message = if e.kind() == std::io::ErrorKind::UnexpectedEof {
-                "the gzip data is truncated".to_owned()
-            } else {
-                format!("the gzip data is corrupt: {e}")
-            };
-            SceneError::invalid_unplaced(name, &message, None)
-        })?;
-    out.shrink_to_fit();
-    Ok(out)
+/// The error for a failed read of gzip-compressed file `name`: a stream that is
+/// truncated or corrupt is an invalid file (the decoder says so as an unexpected end
+/// or as invalid input); anything else could not be read.
+fn gzip_read_error(e: &std::io::Error, name: &str) -> SceneError {
+    let message = match e.kind() {
+        std::io::ErrorKind::UnexpectedEof => "the gzip data is truncated".to_owned(),
+        std::io::ErrorKind::InvalidInput | std::io::ErrorKind::InvalidData => {
+            format!("the gzip data is corrupt: {e}")
+        }
+        _ => return SceneError::file_io("mesh file", name, e),
+    };
+    SceneError::invalid_unplaced(name, &message, None)
 }
 
 /// The file being read: its name in errors, and the folder its OBJ material
@@ -363,8 +352,8 @@ pub(crate) enum Problem {
         message: String,
         help: Option<String>,
     },
-    /// A line of a text file is not UTF-8 (the whole text, read again, says where).
-    NotText,
+    /// A line of a text file is not UTF-8: the first bad byte and its offset.
+    NotText { at: usize, byte: u8 },
     /// The file could not be read to its end.
     Read(std::io::Error),
     /// A finished error, about another file (an OBJ file's material library).
@@ -393,21 +382,22 @@ impl Problem {
             Problem::At { help, .. }
             | Problem::AtFace { help, .. }
             | Problem::Unplaced { help, .. } => *help = Some(text.into()),
-            Problem::NotText | Problem::Read(_) | Problem::Done(_) => {}
+            Problem::NotText { .. } | Problem::Read(_) | Problem::Done(_) => {}
         }
         self
     }
 
-    /// The error about file `name`, whose text (the whole file, or a binary PLY file's
-    /// header) is `text`.
-    fn into_error(self, name: &str, text: String) -> SceneError {
+    /// The error about file `name`, shown in `window`, a part of its text around the
+    /// problem (or a binary PLY file's header). `help` is said of a line that is not
+    /// UTF-8.
+    fn into_error(self, name: &str, window: &Window<'_>, help: &str) -> SceneError {
         match self {
             Problem::At {
                 span,
                 message,
                 label,
                 help,
-            } => SceneError::invalid_text(name, text, span, message, label, help),
+            } => SceneError::in_window(name, window, span, message, label, help),
             Problem::AtFace {
                 at,
                 count,
@@ -416,31 +406,41 @@ impl Problem {
                 label,
                 help,
             } => {
-                let span = face_span(&text, at, count, corner);
-                SceneError::invalid_text(name, text, span, message, label, help)
+                let span = face_span(window, at, count, corner);
+                SceneError::in_window(name, window, span, message, label, help)
             }
             Problem::Unplaced { message, help } => {
                 SceneError::invalid_unplaced(name, &message, help)
             }
-            // Only if the file changed between two reads: the first read is reported.
-            Problem::NotText => {
-                SceneError::invalid_unplaced(name, "the file is not UTF-8 text", None)
+            Problem::NotText { at, byte } => {
+                not_utf8(at, byte, help).into_error(name, window, help)
             }
             Problem::Read(e) => SceneError::file_io("mesh file", name, &e),
             Problem::Done(err) => err,
         }
     }
+
+    /// The byte offset the problem is at, if it is placed in the text.
+    fn offset(&self) -> Option<usize> {
+        match self {
+            Problem::At { span, .. } => Some(span.start),
+            Problem::AtFace { at, .. } | Problem::NotText { at, .. } => Some(*at),
+            _ => None,
+        }
+    }
 }
 
-/// The byte range of a face in `text` (see [`Problem::AtFace`]): its corner `corner`,
-/// or the face from its first word to its last corner; the first word if the line
-/// has fewer words (or `at` is not in the text).
-fn face_span(text: &str, at: usize, count: usize, corner: Option<usize>) -> Range<usize> {
-    let Some(rest) = text.get(at..) else {
+/// The byte range (in the file) of a face shown in `window` (see
+/// [`Problem::AtFace`]): its corner `corner`, or the face from its first word to its
+/// last corner; the first word if the line has fewer words (or `at` is not in the
+/// window).
+fn face_span(window: &Window<'_>, at: usize, count: usize, corner: Option<usize>) -> Range<usize> {
+    let text = window.text;
+    let Some(rest) = at.checked_sub(window.offset).and_then(|a| text.get(a..)) else {
         return at..at;
     };
-    let line_end = rest.find('\n').map_or(text.len(), |i| at + i);
-    let mut ws = words(&text[at..line_end], at);
+    let line_end = rest.find('\n').map_or(rest.len(), |i| i);
+    let mut ws = words(&rest[..line_end], at);
     let head = ws.next().map_or(at..at, |(a, w)| span_of(a, w));
     let span = match corner {
         Some(k) => ws.nth(k).map(|(a, w)| span_of(a, w)),
@@ -454,10 +454,8 @@ fn into_text(data: Vec<u8>, name: &str, help: &str) -> Result<String, SceneError
     String::from_utf8(data).map_err(|e| {
         let at = e.utf8_error().valid_up_to();
         let byte = e.as_bytes()[at];
-        // The lossy text keeps every byte before `at` where it was; the bad byte
-        // becomes U+FFFD, three bytes long.
-        let text = String::from_utf8_lossy(e.as_bytes()).into_owned();
-        not_utf8(at, byte, help).into_error(name, text)
+        let snippet = stream::Snippet::around(e.as_bytes(), at);
+        not_utf8(at, byte, help).into_error(name, &snippet.window(), help)
     })
 }
 
@@ -667,7 +665,7 @@ impl Pending {
                 MeshError::Empty => Problem::unplaced("every face of the file has no area"),
                 e => Problem::unplaced(e.to_string()),
             };
-            problem.into_error(name, String::new())
+            problem.into_error(name, &Window::whole(""), "")
         })?;
         Ok(ImportedMesh {
             mesh,

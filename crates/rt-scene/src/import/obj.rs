@@ -37,6 +37,7 @@ use super::{
     Pending, Problem, Source, Words, fill, into_text, lines, shorten, span_of, words,
 };
 use crate::SceneError;
+use crate::error::Window;
 use rt_geom::SurfaceTag;
 use rt_math::{DVec2, DVec3};
 use rt_optics::Rgb;
@@ -673,7 +674,13 @@ fn load_libraries(
         let text = into_text(data, &shown, MTL_TEXT_HELP).map_err(Problem::Done)?;
         let materials = match parse_mtl(&text) {
             Ok(m) => m,
-            Err(problem) => return Err(Problem::Done(problem.into_error(&shown, text))),
+            Err(problem) => {
+                return Err(Problem::Done(problem.into_error(
+                    &shown,
+                    &Window::whole(&text),
+                    MTL_TEXT_HELP,
+                )));
+            }
         };
         // `map_Kd` files are relative to the library's folder.
         let lib_path = folder.join(lib);
@@ -702,7 +709,11 @@ fn load_libraries(
                                     .map_err(|message| {
                                         Problem::Done(
                                             Problem::at(span.clone(), message, "this image file")
-                                                .into_error(&shown, text.clone()),
+                                                .into_error(
+                                                    &shown,
+                                                    &Window::whole(&text),
+                                                    MTL_TEXT_HELP,
+                                                ),
                                         )
                                     })?;
                             images.insert(path, texels.clone());

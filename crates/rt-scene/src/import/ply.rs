@@ -23,6 +23,7 @@
 //! In ASCII data each element is one line (blank lines are skipped), and values must
 //! fit their declared types. Bytes after the last element of binary data are ignored.
 
+use super::stream::MAX_HEADER;
 use super::stream::{Input, Lines};
 use super::{
     Collected, Corners, FaceSites, ImportOptions, ImportedMesh, Pending, Problem, Source, Words,
@@ -30,6 +31,7 @@ use super::{
 };
 use crate::SceneError;
 use rt_math::{DVec2, DVec3};
+use std::io::BufRead;
 use std::ops::Range;
 
 const TEXT_HELP: &str = "an ASCII PLY file is text; its data holds numbers only";
@@ -49,8 +51,24 @@ pub(super) fn import(
     let mut header_len = None;
     loop {
         let start = data.len();
-        let read = input.reader().read_until(b'\n', &mut data);
-        let n = read.map_err(|e| input.fail_in(Problem::Read(e), String::new()))?;
+        if start > MAX_HEADER {
+            let problem = Problem::at(
+                0..3,
+                format!(
+                    "the header is longer than {} MiB with no `end_header` line",
+                    MAX_HEADER >> 20
+                ),
+                "the header that starts here",
+            )
+            .with_help(
+                "a PLY header is a few lines of elements and properties, ended by `end_header`",
+            );
+            let text = String::from_utf8_lossy(&data[..data.len().min(4096)]).into_owned();
+            return Err(input.fail_in(problem, &text));
+        }
+        let read = std::io::Read::take(input.reader(), (MAX_HEADER + 1 - start) as u64)
+            .read_until(b'\n', &mut data);
+        let n = read.map_err(|e| input.fail_in(Problem::Read(e), ""))?;
         if start == 0 {
             check_magic(&data, &input)?;
         }
@@ -75,7 +93,7 @@ pub(super) fn import(
         .with_help(
             "a PLY header ends with a line `end_header`, after the element and property lines",
         );
-        return Err(input.fail_in(problem, valid.to_owned()));
+        return Err(input.fail_in(problem, valid));
     };
     let header_text = match std::str::from_utf8(&data[..header_len]) {
         Ok(text) => text.to_owned(),
@@ -83,16 +101,16 @@ pub(super) fn import(
             let at = e.valid_up_to();
             let text = String::from_utf8_lossy(&data[..header_len]).into_owned();
             let problem = not_utf8(at, data[at], "a PLY header is ASCII text");
-            return Err(input.fail_in(problem, text));
+            return Err(input.fail_in(problem, &text));
         }
     };
     let header = match parse_header(&header_text) {
         Ok(header) => header,
-        Err(problem) => return Err(input.fail_in(problem, header_text)),
+        Err(problem) => return Err(input.fail_in(problem, &header_text)),
     };
     let layout = match layout(&header) {
         Ok(layout) => layout,
-        Err(problem) => return Err(input.fail_in(problem, header_text)),
+        Err(problem) => return Err(input.fail_in(problem, &header_text)),
     };
     match header.encoding {
         Encoding::Ascii => {
@@ -115,7 +133,7 @@ pub(super) fn import(
         }
         Encoding::Binary { big_endian } => {
             if let Err(problem) = input.read_rest(&mut data) {
-                return Err(input.fail_in(problem, header_text));
+                return Err(input.fail_in(problem, &header_text));
             }
             let mut body = Binary {
                 data: &data,
@@ -142,7 +160,7 @@ pub(super) fn import(
                         options,
                     )
                 });
-            let pending = read.map_err(|problem| input.fail_in(problem, header_text))?;
+            let pending = read.map_err(|problem| input.fail_in(problem, &header_text))?;
             drop(data);
             pending.finish(name)
         }
@@ -161,7 +179,7 @@ fn check_magic(data: &[u8], input: &Input<'_>) -> Result<(), SceneError> {
                 `binary_little_endian 1.0`, `binary_big_endian 1.0`)";
     if data.is_empty() {
         let problem = Problem::unplaced("the file is empty").with_help(help);
-        return Err(input.fail_in(problem, String::new()));
+        return Err(input.fail_in(problem, ""));
     }
     let problem = match std::str::from_utf8(first) {
         Ok(line) if line.len() <= 200 => Problem::at(
@@ -172,7 +190,7 @@ fn check_magic(data: &[u8], input: &Input<'_>) -> Result<(), SceneError> {
         _ => Problem::unplaced("not a PLY file: the first line must be `ply`"),
     };
     let text = std::str::from_utf8(first).unwrap_or_default().to_owned();
-    Err(input.fail_in(problem.with_help(help), text))
+    Err(input.fail_in(problem.with_help(help), &text))
 }
 
 /// A PLY scalar type.

@@ -4,14 +4,19 @@
 //! an ASCII PLY file of 34 MB (8 MB compressed), that is 48 bytes a triangle not held
 //! while the file is parsed; the import's peak is then in the BVH build.
 //!
-//! Only an error needs the whole text, for its snippet (and to place a face's problem
-//! at its word): [`Input::fail`] reads the file again. (So only regular files are
-//! streamed; the importer reads a pipe or a device whole first.) It reports what a reader that
-//! first unpacked and checked the whole file would: a gzip stream that is truncated or
-//! corrupt, then a byte that is not UTF-8, before any problem found in the text.
+//! Only an error needs the text again, for its snippet (and to place a face's
+//! problem at its word): [`Input::fail`] streams the file again up to a few KiB past
+//! the problem and keeps only those around it, so the error of a gigabyte file (or
+//! of a gzip bomb) costs kilobytes. (So only regular files are streamed; the importer
+//! reads a pipe or a device whole first.) The problem reported is the first in the
+//! file's order: a bad statement before a corrupt stretch of gzip data is reported,
+//! and the data past it is never decompressed. A line longer than [`MAX_LINE`] bytes,
+//! and a PLY header longer than [`MAX_HEADER`], are refused (a stream of NULs has no
+//! line breaks to stop at).
 
-use super::{GZIP_MAGIC, Problem, gunzip, gzip_size_hint, into_text};
+use super::{GZIP_MAGIC, Problem, gzip_size_hint};
 use crate::SceneError;
+use crate::error::Window;
 use std::fs::File;
 use std::io::{BufRead, BufReader, Read, Seek, SeekFrom};
 use std::path::Path;
@@ -122,53 +127,154 @@ impl<'a> Input<'a> {
         }
     }
 
-    /// The whole file's (decompressed) bytes, read again: for an error.
-    fn read_again(&self) -> Result<Vec<u8>, SceneError> {
-        let data = match self.origin {
-            Origin::File(path) => {
-                std::fs::read(path).map_err(|e| SceneError::file_io("mesh file", self.name, &e))?
-            }
-            Origin::Memory(data) => data.to_vec(),
-        };
-        if self.gzip {
-            gunzip(&data, self.name)
-        } else {
-            Ok(data)
-        }
-    }
-
-    /// The error for `problem`, found in a file of text, shown in the file's text,
-    /// which is read again for it (see the module docs for what comes first).
-    /// `help` is what to say if the file turns out not to be UTF-8.
+    /// The error for `problem`, found in a file of text, shown in the file's text
+    /// around it, which is read again (streamed, up to a little past the problem) for
+    /// it. `help` is what to say of a line that is not UTF-8.
     pub(crate) fn fail(&self, problem: Problem, help: &str) -> SceneError {
-        if let Problem::Done(err) = problem {
-            return err;
-        }
-        let data = match self.read_again() {
-            Ok(data) => data,
-            Err(err) => return err,
+        let problem = match self.finished(problem) {
+            Ok(err) => return err,
+            Err(problem) => problem,
         };
-        match into_text(data, self.name, help) {
-            // A `Problem::Read` (the first read failed where the second did not) is
-            // reported as it is.
-            Ok(text) => problem.into_error(self.name, text),
+        let Some(at) = problem.offset() else {
+            return problem.into_error(self.name, &Window::whole(""), help);
+        };
+        match self.read_around(at) {
+            Ok(snippet) => problem.into_error(self.name, &snippet.window(), help),
             Err(err) => err,
         }
     }
 
     /// The error for `problem`, found in a PLY file's header or binary data: shown in
-    /// `text` (the header), unless the gzip stream the file is turns out truncated or
-    /// corrupt (only a gzip file is read again).
-    pub(crate) fn fail_in(&self, problem: Problem, text: String) -> SceneError {
-        if let Problem::Done(err) = problem {
-            return err;
+    /// `text` (the header, at most [`MAX_HEADER`] bytes).
+    pub(crate) fn fail_in(&self, problem: Problem, text: &str) -> SceneError {
+        let problem = match self.finished(problem) {
+            Ok(err) => return err,
+            Err(problem) => problem,
+        };
+        problem.into_error(self.name, &Window::whole(text), "")
+    }
+
+    /// The error for a problem that needs no text: a gzip stream found truncated or
+    /// corrupt (by the decoder, on the way), or an error already made.
+    fn finished(&self, problem: Problem) -> Result<SceneError, Problem> {
+        match problem {
+            Problem::Read(e) if self.gzip => Ok(super::gzip_read_error(&e, self.name)),
+            Problem::Done(err) => Ok(err),
+            problem => Err(problem),
         }
-        if self.gzip {
-            if let Err(err) = self.read_again() {
-                return err;
+    }
+
+    /// The file's text around byte `at`, read again from the start.
+    fn read_around(&self, at: usize) -> Result<Snippet, SceneError> {
+        let io_error = |e: std::io::Error| SceneError::file_io("mesh file", self.name, &e);
+        let raw: Box<dyn Read + '_> = match self.origin {
+            Origin::File(path) => Box::new(File::open(path).map_err(io_error)?),
+            Origin::Memory(data) => Box::new(data),
+        };
+        let mut reader: Box<dyn Read + '_> = if self.gzip {
+            Box::new(flate2::read::MultiGzDecoder::new(raw))
+        } else {
+            raw
+        };
+        let start = at.saturating_sub(SNIPPET_BYTES);
+        let mut skipped = Skipped::default();
+        let mut buf = vec![0u8; BUFFER];
+        let mut left = start;
+        while left > 0 {
+            let n = reader
+                .read(&mut buf[..left.min(BUFFER)])
+                .map_err(io_error)?;
+            if n == 0 {
+                break;
+            }
+            skipped.count(&buf[..n]);
+            left -= n;
+        }
+        let mut bytes = Vec::with_capacity(2 * SNIPPET_BYTES);
+        reader
+            .take((at - start + SNIPPET_BYTES) as u64)
+            .read_to_end(&mut bytes)
+            .map_err(io_error)?;
+        Ok(Snippet::of(&bytes, start - left, skipped))
+    }
+}
+
+/// The bytes of text shown around a problem, each side (the excerpt shows a few
+/// lines of them).
+const SNIPPET_BYTES: usize = 8 << 10;
+
+/// The most bytes of a PLY header.
+pub(crate) const MAX_HEADER: usize = 1 << 20;
+
+/// The most bytes of one line of a text mesh or material file.
+pub(crate) const MAX_LINE: usize = 1 << 20;
+
+/// What is known of the text before a snippet: its lines and the characters of the
+/// last one.
+#[derive(Clone, Copy, Default)]
+struct Skipped {
+    lines: usize,
+    column: usize,
+}
+
+impl Skipped {
+    fn count(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            if b == b'\n' {
+                self.lines += 1;
+                self.column = 0;
+            } else if b & 0xc0 != 0x80 {
+                self.column += 1; // a character starts here
             }
         }
-        problem.into_error(self.name, text)
+    }
+}
+
+/// Some text of a file, around a problem, for its error.
+pub(crate) struct Snippet {
+    text: String,
+    offset: usize,
+    skipped: Skipped,
+}
+
+impl Snippet {
+    /// The text of `bytes` around byte `at`.
+    pub(crate) fn around(bytes: &[u8], at: usize) -> Snippet {
+        let at = at.min(bytes.len());
+        let start = at.saturating_sub(SNIPPET_BYTES);
+        let end = (at + SNIPPET_BYTES).min(bytes.len());
+        let mut skipped = Skipped::default();
+        skipped.count(&bytes[..start]);
+        Snippet::of(&bytes[start..end], start, skipped)
+    }
+
+    /// The snippet of `bytes`, which start at byte `offset` of the file, after
+    /// `skipped`. A character cut at the start is left out; bytes that are not UTF-8
+    /// become U+FFFD (only at or past the problem: the text before it was read).
+    fn of(bytes: &[u8], offset: usize, mut skipped: Skipped) -> Snippet {
+        let lead = bytes
+            .iter()
+            .take_while(|&&b| b & 0xc0 == 0x80)
+            .count()
+            .min(3);
+        if lead > 0 {
+            skipped.column += 1;
+        }
+        Snippet {
+            text: String::from_utf8_lossy(&bytes[lead..]).into_owned(),
+            offset: offset + lead,
+            skipped,
+        }
+    }
+
+    /// The snippet as an error's window.
+    pub(crate) fn window(&self) -> Window<'_> {
+        Window {
+            text: &self.text,
+            offset: self.offset,
+            line: self.skipped.lines,
+            column: self.skipped.column,
+        }
     }
 }
 
@@ -194,12 +300,11 @@ pub(crate) struct Lines<'r> {
 impl Lines<'_> {
     /// The next line without its line break (`\n` or `\r\n`), with the byte offset it
     /// starts at; `None` at the end of the text. A line that is not UTF-8 is
-    /// [`Problem::NotText`].
+    /// [`Problem::NotText`]; one longer than [`MAX_LINE`] bytes is refused.
     pub(crate) fn next_line(&mut self) -> Result<Option<(usize, &str)>, Problem> {
         let mut bytes = std::mem::take(&mut self.line).into_bytes();
         bytes.clear();
-        let n = self
-            .reader
+        let n = Read::take(&mut *self.reader, MAX_LINE as u64 + 1)
             .read_until(b'\n', &mut bytes)
             .map_err(Problem::Read)?;
         if n == 0 {
@@ -212,8 +317,27 @@ impl Lines<'_> {
             if bytes.last() == Some(&b'\r') {
                 bytes.pop();
             }
+        } else if n > MAX_LINE {
+            return Err(Problem::At {
+                span: at..at + 1,
+                message: format!(
+                    "this line is longer than {} MiB, the most a line of a mesh or material file may hold",
+                    MAX_LINE >> 20
+                ),
+                label: "the line that starts here".to_owned(),
+                help: Some(
+                    "a text mesh file holds one short statement a line; is this a binary file?"
+                        .to_owned(),
+                ),
+            });
         }
-        self.line = String::from_utf8(bytes).map_err(|_| Problem::NotText)?;
+        self.line = String::from_utf8(bytes).map_err(|e| {
+            let valid = e.utf8_error().valid_up_to();
+            Problem::NotText {
+                at: at + valid,
+                byte: e.as_bytes()[valid],
+            }
+        })?;
         Ok(Some((at, &self.line)))
     }
 
