@@ -213,3 +213,99 @@ fn control_characters_of_the_file_never_reach_the_terminal() {
     );
     assert!(shown.contains("␛]0;owned␇␛[2J"), "{shown}");
 }
+
+/// A fresh folder for one test's files.
+fn folder(name: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("rt-hostile-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("a temporary folder");
+    dir
+}
+
+#[cfg(unix)]
+#[test]
+fn endless_files_are_refused_at_their_limits() {
+    let dir = folder("endless");
+    let link = |name: &str, target: &str| {
+        let path = dir.join(name);
+        std::os::unix::fs::symlink(target, &path).expect("a symbolic link");
+        path
+    };
+    // As a scene.
+    for device in ["/dev/zero", "/dev/urandom"] {
+        let path = link(&format!("scene{}.toml", device.len()), device);
+        let err = rt_scene::load(&path).expect_err("refused");
+        assert!(
+            err.one_line().contains("larger than 8 MiB"),
+            "{}",
+            err.one_line()
+        );
+    }
+    // As a mesh, and as a material library.
+    link("zero.obj", "/dev/zero");
+    std::fs::write(
+        dir.join("lib.obj"),
+        "mtllib zero.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n",
+    )
+    .expect("writes");
+    link("zero.mtl", "/dev/zero");
+    for (mesh, expected) in [
+        (
+            "zero.obj",
+            "a mesh read from a pipe or a device may be at most 256 MiB",
+        ),
+        ("lib.obj", "a material library may be at most 16 MiB"),
+    ] {
+        let scene = dir.join("mesh.toml");
+        std::fs::write(
+            &scene,
+            format!("[[objects]]\nmesh = {{ file = \"{mesh}\" }}\n"),
+        )
+        .expect("writes");
+        let err = rt_scene::load(&scene).expect_err("refused");
+        assert!(err.one_line().contains(expected), "{}", err.one_line());
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_mesh_file_declaring_400_million_vertices_is_refused_at_its_header() {
+    let ply = "ply\nformat binary_little_endian 1.0\nelement vertex 400000000\nproperty float x\n\
+               property float y\nproperty float z\nelement face 1\n\
+               property list uchar int vertex_indices\nend_header\n";
+    let err = rt_scene::parse_mesh(
+        ply.as_bytes(),
+        "big.ply",
+        None,
+        &rt_scene::ImportOptions::default(),
+    )
+    .expect_err("refused");
+    assert_eq!(
+        err.one_line(),
+        "big.ply:3:16: the file holds more than 50,000,000 vertices, the most a mesh file may hold"
+    );
+    // An OBJ file past a lowered limit, at the line one past it.
+    let obj = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 3\n";
+    let options = rt_scene::ImportOptions::default().with_max_elements(3);
+    let err =
+        rt_scene::parse_mesh(obj.as_bytes(), "four.obj", None, &options).expect_err("refused");
+    assert!(
+        err.one_line()
+            .starts_with("four.obj:4:1: the file holds more than 3 vertices")
+    );
+}
+
+#[test]
+fn an_image_that_cannot_be_read_is_an_io_error() {
+    let dir = folder("images");
+    std::fs::create_dir_all(dir.join("folder.png")).expect("a folder");
+    for file in ["missing.png", "folder.png"] {
+        let src = format!(
+            "[materials.m]\ntexture = {{ kind = \"image\", file = \"{file}\" }}\n[[objects]]\nsphere = {{ radius = 1 }}\nmaterial = \"m\"\n"
+        );
+        let name = dir.join("scene.toml");
+        let err = rt_scene::parse(&src, &name.display().to_string()).expect_err("refused");
+        assert_eq!(err.kind(), ErrorKind::Io, "{file}: {}", err.one_line());
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

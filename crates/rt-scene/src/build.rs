@@ -6,6 +6,7 @@ use crate::format::{
     MeshDef, NodeDef, PolyhedronDef, RenderDef, SceneFile, ShadowDef, StepDef, TextureDef,
     TextureKind, ToneMapDef, Vec3,
 };
+use crate::texels::{ImageError, Images};
 use crate::text::{NAME_CHARS, shown};
 use crate::{ImportOptions, LoadedScene, MaterialTags, SceneError, load_mesh};
 use rt_geom::mesh::polyhedra;
@@ -35,6 +36,8 @@ pub(crate) struct BuildError {
     /// The error in a file this one refers to, reported as it is (its kind decides
     /// the exit code: a missing mesh file is an IO error).
     inner: Option<Box<SceneError>>,
+    /// A file named here could not be read (an IO error, not an invalid scene).
+    io: bool,
 }
 
 impl BuildError {
@@ -49,6 +52,7 @@ impl BuildError {
             label: label.into(),
             help: None,
             inner: None,
+            io: false,
         }
     }
 
@@ -60,6 +64,7 @@ impl BuildError {
             label: "the mesh named here".into(),
             help: None,
             inner: Some(Box::new(inner)),
+            io: false,
         }
     }
 
@@ -71,7 +76,15 @@ impl BuildError {
     pub(crate) fn into_error(self, file: &str, src: &str) -> SceneError {
         match self.inner {
             Some(inner) => SceneError::referring(file, src, self.span, *inner),
-            None => SceneError::invalid(file, src, self.span, self.message, self.label, self.help),
+            None => {
+                let err =
+                    SceneError::invalid(file, src, self.span, self.message, self.label, self.help);
+                if self.io {
+                    err.with_kind(crate::ErrorKind::Io)
+                } else {
+                    err
+                }
+            }
         }
     }
 }
@@ -149,7 +162,7 @@ pub(crate) fn build(file: &SceneFile, context: &Context<'_>) -> Result<LoadedSce
     };
     let limits = crate::graph::Limits::of(file.limits.as_ref())?;
     crate::graph::check(file, limits)?;
-    let mut builder = Builder::new(file, context)?;
+    let mut builder = Builder::new(file, context, limits)?;
     let lights = file.lights.iter().map(light).collect::<Result<Vec<_>>>()?;
     // Every named solid is checked, whether or not an object uses it, so a mistake
     // never waits for the day the solid is first referenced.
@@ -339,7 +352,7 @@ fn render_options(def: &RenderDef) -> Result<(TraceOptions, Rgb)> {
     ))
 }
 
-fn material(def: &MaterialDef, base: &Path) -> Result<Material> {
+fn material(def: &MaterialDef, base: &Path, images: &mut Images) -> Result<Material> {
     let matte = match &def.matte {
         Some(c) => unit_colour(c, "matte colour")?,
         None => Rgb::ONE,
@@ -368,14 +381,14 @@ fn material(def: &MaterialDef, base: &Path) -> Result<Material> {
         m.ior = ior(i)?;
     }
     if let Some(t) = &def.texture {
-        m = m.with_matte_texture(texture(t, base)?);
+        m = m.with_matte_texture(texture(t, base, images)?);
     }
     Ok(m)
 }
 
 /// A texture: the original's chess board or a 3D checker, in the solid's own
 /// coordinates.
-fn texture(def: &Spanned<TextureDef>, base: &Path) -> Result<Texture> {
+fn texture(def: &Spanned<TextureDef>, base: &Path, images: &mut Images) -> Result<Texture> {
     let t = def.get_ref();
     let need = |key: &str, kind: &str| {
         BuildError::new(
@@ -413,7 +426,7 @@ fn texture(def: &Spanned<TextureDef>, base: &Path) -> Result<Texture> {
     match t.kind {
         TextureKind::Image => {
             let file = t.file.as_ref().ok_or_else(|| need("file", "image"))?;
-            let texels = load_texels(&base.join(file.get_ref()), file.span())?;
+            let texels = load_texels(images, &base.join(file.get_ref()), file.span())?;
             let mapping = match t.mapping.as_ref().map(|m| (m.get_ref().as_str(), m.span())) {
                 None | Some(("planar", _)) => {
                     let u = t.u_edge.as_ref().map_or(DVec3::X, vec3);
@@ -478,10 +491,19 @@ fn texture(def: &Spanned<TextureDef>, base: &Path) -> Result<Texture> {
     }
 }
 
-/// An sRGB PNG or JPEG file as linear texels (the sRGB curve undone, IEC 61966-2-1).
-fn load_texels(path: &Path, span: Range<usize>) -> Result<Texels> {
-    crate::texels::decode(path, &path.display().to_string())
-        .map_err(|message| BuildError::new(span, message, "this image file"))
+/// An sRGB PNG or JPEG file as linear texels (the sRGB curve undone, IEC 61966-2-1),
+/// decoded once however many materials name it.
+fn load_texels(images: &mut Images, path: &Path, span: Range<usize>) -> Result<Texels> {
+    images
+        .get(path, &path.display().to_string())
+        .map_err(|e| match e {
+            ImageError::Io(message) => {
+                let mut err = BuildError::new(span, message, "this image file");
+                err.io = true;
+                err
+            }
+            ImageError::Invalid(message) => BuildError::new(span, message, "this image file"),
+        })
 }
 
 /// Most sample points a sphere light may have.
@@ -612,6 +634,8 @@ struct Builder<'a> {
     /// shares the one built (a clone of a [`Solid`] shares its nodes), so a file that
     /// names a solid twice at each of 30 levels builds 30 solids, not 2^30.
     built: HashMap<(&'a str, Option<SurfaceTag>), (Solid, DVec3)>,
+    /// The scene's `[limits]`.
+    limits: crate::graph::Limits,
 }
 
 /// What a mesh read from a file depends on: its path, default tag, whether that tag
@@ -620,13 +644,18 @@ struct Builder<'a> {
 type MeshKey = (PathBuf, SurfaceTag, bool, Option<bool>, bool);
 
 impl<'a> Builder<'a> {
-    fn new(file: &'a SceneFile, context: &Context<'_>) -> Result<Self> {
+    fn new(
+        file: &'a SceneFile,
+        context: &Context<'_>,
+        limits: crate::graph::Limits,
+    ) -> Result<Self> {
         let mut materials = vec![Material::DEFAULT];
         let mut material_tags = HashMap::new();
+        let mut images = Images::default();
         for (name, def) in &file.materials {
             let tag = SurfaceTag::try_from(materials.len())
                 .map_err(|_| BuildError::new(name.span(), "too many materials", "here"))?;
-            materials.push(material(def.get_ref(), context.base)?);
+            materials.push(material(def.get_ref(), context.base, &mut images)?);
             material_tags.insert(name.get_ref().as_str(), tag);
         }
         let solids: HashMap<_, _> = file
@@ -645,6 +674,7 @@ impl<'a> Builder<'a> {
             base: context.base.to_path_buf(),
             meshes: HashMap::new(),
             built: HashMap::new(),
+            limits,
         })
     }
 
@@ -981,6 +1011,7 @@ impl<'a> Builder<'a> {
                     ..ImportOptions::default()
                 }
                 .with_default_tag(tag)
+                .with_max_elements(self.limits.mesh_elements)
                 .with_skip_degenerate_faces(true)
                 .with_smooth(smooth)
                 .with_materials(if own_tag {

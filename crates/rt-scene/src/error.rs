@@ -56,6 +56,22 @@ impl SceneError {
         )
     }
 
+    /// A scene file longer than `limit` bytes.
+    pub(crate) fn too_long(file: &str, limit: usize) -> Self {
+        Self::unplaced(
+            ErrorKind::Invalid,
+            file,
+            format!(
+                "{file}: the scene file is larger than {}, the most a scene file may be",
+                crate::files::mib(limit)
+            ),
+            Some(
+                "put large meshes in mesh files (`mesh = { file = \"...\" }`), which are streamed"
+                    .to_owned(),
+            ),
+        )
+    }
+
     /// An error of kind `kind` about `file` with no place in its text.
     fn unplaced(kind: ErrorKind, file: &str, message: String, help: Option<String>) -> Self {
         Self(Box::new(Details {
@@ -198,6 +214,13 @@ impl SceneError {
             (_, None) => (toml_message(what), "here".to_owned()),
         };
         Self::invalid(file, src, err.span().unwrap_or(0..0), message, label, None)
+    }
+
+    /// The same error as one of kind `kind` (an image file that cannot be read,
+    /// shown where the scene names it, is an IO error).
+    pub(crate) fn with_kind(mut self, kind: ErrorKind) -> Self {
+        self.0.kind = kind;
+        self
     }
 
     /// Which kind of failure this is.

@@ -89,6 +89,7 @@ pub(crate) struct AnimationDef {
 pub(crate) struct LimitsDef {
     pub nesting: Option<Spanned<i64>>,
     pub primitives: Option<Spanned<i64>>,
+    pub mesh_elements: Option<Spanned<i64>>,
 }
 
 /// `[render]`: the lighting recursion's limits and media, and the background.

@@ -22,6 +22,8 @@ pub(crate) struct Limits {
     /// How many primitives (shapes and meshes) the scene may expand to, a named solid
     /// counting once for every place that uses it.
     pub primitives: u64,
+    /// How many vertices, and how many faces, a mesh file may hold.
+    pub mesh_elements: usize,
 }
 
 /// The default of `[limits] nesting`.
@@ -33,6 +35,9 @@ pub(crate) const MAX_NESTING: i64 = 1_000;
 pub(crate) const PRIMITIVES: i64 = 1_000_000;
 /// The most `[limits] primitives` may say.
 pub(crate) const MAX_PRIMITIVES: i64 = 100_000_000;
+
+/// The most `[limits] mesh-elements` may say.
+pub(crate) const MAX_MESH_ELEMENTS: i64 = 1_000_000_000;
 
 impl Limits {
     /// The file's limits, checked against their ranges.
@@ -52,9 +57,17 @@ impl Limits {
             MAX_PRIMITIVES,
             "[limits] primitives",
         )?;
+        let mesh_elements = crate::build::int_in(
+            def.mesh_elements.as_ref(),
+            crate::MAX_ELEMENTS as i64,
+            1,
+            MAX_MESH_ELEMENTS,
+            "[limits] mesh-elements",
+        )?;
         Ok(Limits {
             nesting,
             primitives,
+            mesh_elements,
         })
     }
 }

@@ -14,6 +14,7 @@
 
 mod build;
 mod error;
+mod files;
 mod format;
 mod graph;
 mod import;
@@ -21,9 +22,12 @@ mod texels;
 mod text;
 
 pub use error::{ErrorKind, SceneError};
+pub use files::{MAX_MTL_BYTES, MAX_PIPED_MESH_BYTES, MAX_SCENE_BYTES};
 pub use import::{
-    ImportOptions, ImportedMaterial, ImportedMesh, MaterialTags, MeshFormat, load_mesh, parse_mesh,
+    ImportOptions, ImportedMaterial, ImportedMesh, MAX_ELEMENTS, MaterialTags, MeshFormat,
+    load_mesh, parse_mesh,
 };
+pub use texels::{MAX_IMAGE_PIXELS, MAX_IMAGE_SIDE};
 
 use rt_optics::{ImageSettings, Scene, ToneMap};
 use std::path::Path;
@@ -77,7 +81,11 @@ pub fn frame_problem(frame: u32, frames: Option<u32>) -> Option<String> {
 /// `animate` steps are applied `frame` times after its `transform`.
 pub fn load_frame(path: &Path, frame: u32) -> Result<LoadedScene, SceneError> {
     let name = path.display().to_string();
-    let bytes = std::fs::read(path).map_err(|e| SceneError::io(&name, &e))?;
+    let bytes = match files::read_at_most(path, MAX_SCENE_BYTES) {
+        Ok(files::Limited::Whole(bytes)) => bytes,
+        Ok(files::Limited::TooLong) => return Err(SceneError::too_long(&name, MAX_SCENE_BYTES)),
+        Err(e) => return Err(SceneError::io(&name, &e)),
+    };
     let src = String::from_utf8(bytes).map_err(|e| SceneError::not_utf8(&name, &e))?;
     parse_frame(&src, &name, frame)
 }

@@ -127,7 +127,17 @@ pub struct ImportOptions<'a> {
     /// Shade smoothly with normals averaged from the faces where the file gives none
     /// (see `rt_geom::MeshBuilder::smooth`).
     pub smooth: bool,
+    /// The most vertices, and the most faces, a file may hold; `None`, the default:
+    /// [`MAX_ELEMENTS`]. A file past it is refused where it says so (a PLY header's
+    /// count, the OBJ line one past it) before its arrays are allocated: a 4.6 MB
+    /// `.ply.gz` may declare, and hold, 400 million vertices.
+    pub max_elements: Option<usize>,
 }
+
+/// The most vertices, and the most faces, a mesh file may hold unless
+/// [`ImportOptions::max_elements`] says otherwise: 50 million (the Stanford dragon has
+/// 437,645 vertices and 871,414 faces; a mesh at the limit takes 3-6 GB once built).
+pub const MAX_ELEMENTS: usize = 50_000_000;
 
 impl<'a> ImportOptions<'a> {
     /// Builds compact meshes (`true`) or the faster layout (`false`), whatever their
@@ -153,6 +163,18 @@ impl<'a> ImportOptions<'a> {
     pub fn with_materials(mut self, materials: MaterialTags<'a>) -> Self {
         self.materials = materials;
         self
+    }
+
+    /// A file may hold at most `max` vertices and `max` faces (see
+    /// [`ImportOptions::max_elements`]).
+    pub fn with_max_elements(mut self, max: usize) -> Self {
+        self.max_elements = Some(max);
+        self
+    }
+
+    /// The most vertices, and faces, a file may hold.
+    pub(crate) fn element_limit(&self) -> usize {
+        self.max_elements.unwrap_or(MAX_ELEMENTS)
     }
 
     /// Faces without area are left out (`true`) or rejected (`false`, the default).
@@ -243,7 +265,21 @@ fn import(
     let whole;
     let origin = match origin {
         Origin::File(path) if !std::fs::metadata(path).is_ok_and(|m| m.is_file()) => {
-            whole = std::fs::read(path).map_err(|e| SceneError::file_io("mesh file", name, &e))?;
+            let limit = crate::files::MAX_PIPED_MESH_BYTES;
+            whole = match crate::files::read_at_most(path, limit) {
+                Ok(crate::files::Limited::Whole(bytes)) => bytes,
+                Ok(crate::files::Limited::TooLong) => {
+                    return Err(SceneError::invalid_unplaced(
+                        name,
+                        &format!(
+                            "a mesh read from a pipe or a device may be at most {}, and this one is longer",
+                            crate::files::mib(limit)
+                        ),
+                        Some("save the mesh as a regular file, which is streamed and may be of any size".to_owned()),
+                    ));
+                }
+                Err(e) => return Err(SceneError::file_io("mesh file", name, &e)),
+            };
             Origin::Memory(&whole)
         }
         origin => origin,
@@ -302,6 +338,23 @@ fn gzip_size_hint(trailer: Option<[u8; 4]>, compressed: usize) -> usize {
     trailer
         .map_or(0, |b| u32::from_le_bytes(b) as usize)
         .min(compressed.saturating_mul(64))
+}
+
+/// The problem of a file with more `what` ("vertices", "faces") than `limit`, at
+/// `span` (the count that says so, or the element one past the limit).
+fn too_many_elements(span: Range<usize>, what: &str, limit: usize) -> Problem {
+    Problem::at(
+        span,
+        format!(
+            "the file holds more than {} {what}, the most a mesh file may hold",
+            crate::text::grouped(limit as u64)
+        ),
+        "past the limit",
+    )
+    .with_help(
+        "raise the limit with `[limits] mesh-elements = N` in the scene (or \
+         `ImportOptions::with_max_elements`)",
+    )
 }
 
 /// The error for a failed read of gzip-compressed file `name`: a stream that is

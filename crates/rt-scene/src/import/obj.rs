@@ -108,7 +108,7 @@ pub(super) fn import(
 }
 
 fn read(lines: &mut Lines<'_>, file: &Source, options: &ImportOptions) -> Result<Pending, Problem> {
-    let obj = parse(lines)?;
+    let obj = parse(lines, options.element_limit())?;
     let library = load_libraries(&obj.libraries, file)?;
     let (tags, materials) = assign_tags(&obj.materials, &library, options)?;
     if obj.faces.is_empty() {
@@ -195,7 +195,7 @@ fn push_reference(list: &mut Vec<u32>, corner: usize, index: usize) {
     list.push(u32::try_from(index).unwrap_or(NO_INDEX - 1));
 }
 
-fn parse(lines: &mut Lines<'_>) -> Result<Obj, Problem> {
+fn parse(lines: &mut Lines<'_>, limit: usize) -> Result<Obj, Problem> {
     let mut obj = Obj::default();
     let mut material_ids: HashMap<String, u32> = HashMap::new();
     let mut current = NO_MATERIAL;
@@ -207,6 +207,12 @@ fn parse(lines: &mut Lines<'_>) -> Result<Obj, Problem> {
         };
         let kw = span_of(kw_at, keyword);
         match keyword {
+            "v" if obj.points.len() == limit => {
+                return Err(super::too_many_elements(kw, "vertices", limit));
+            }
+            "f" if obj.faces.len() == limit => {
+                return Err(super::too_many_elements(kw, "faces", limit));
+            }
             "v" => obj.points.push(vertex(ws, kw)?),
             "vn" => {
                 let (n, spans) = numbers::<3>(ws, kw.clone(), "a normal", "nx, ny and nz")?;
@@ -660,8 +666,19 @@ fn load_libraries(
             .map_or_else(|| PathBuf::from(lib), |p| p.join(lib))
             .display()
             .to_string();
-        let data = match std::fs::read(folder.join(lib)) {
-            Ok(data) => data,
+        let data = match crate::files::read_at_most(&folder.join(lib), crate::files::MAX_MTL_BYTES)
+        {
+            Ok(crate::files::Limited::Whole(data)) => data,
+            Ok(crate::files::Limited::TooLong) => {
+                return Err(Problem::Done(SceneError::invalid_unplaced(
+                    &shown,
+                    &format!(
+                        "a material library may be at most {}, and this one is longer",
+                        crate::files::mib(crate::files::MAX_MTL_BYTES)
+                    ),
+                    None,
+                )));
+            }
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => continue,
             Err(e) => {
                 return Err(Problem::Done(SceneError::file_io(
@@ -706,14 +723,23 @@ fn load_libraries(
                                 .map_or_else(|| PathBuf::from(image), |f| f.join(image));
                             let texels =
                                 crate::texels::decode(&path, &image_shown.display().to_string())
-                                    .map_err(|message| {
+                                    .map_err(|e| {
+                                        let (message, kind) = match e {
+                                            crate::texels::ImageError::Io(m) => {
+                                                (m, crate::ErrorKind::Io)
+                                            }
+                                            crate::texels::ImageError::Invalid(m) => {
+                                                (m, crate::ErrorKind::Invalid)
+                                            }
+                                        };
                                         Problem::Done(
                                             Problem::at(span.clone(), message, "this image file")
                                                 .into_error(
                                                     &shown,
                                                     &Window::whole(&text),
                                                     MTL_TEXT_HELP,
-                                                ),
+                                                )
+                                                .with_kind(kind),
                                         )
                                     })?;
                             images.insert(path, texels.clone());

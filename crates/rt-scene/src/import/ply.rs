@@ -104,7 +104,7 @@ pub(super) fn import(
             return Err(input.fail_in(problem, &text));
         }
     };
-    let header = match parse_header(&header_text) {
+    let header = match parse_header(&header_text, options.element_limit()) {
         Ok(header) => header,
         Err(problem) => return Err(input.fail_in(problem, &header_text)),
     };
@@ -302,7 +302,7 @@ fn line_span(line: &str, at: usize) -> Range<usize> {
     at + start..at + line.trim_ascii_end().len().max(start)
 }
 
-fn parse_header(text: &str) -> Result<Header, Problem> {
+fn parse_header(text: &str, limit: usize) -> Result<Header, Problem> {
     let mut encoding = None;
     let mut elements: Vec<Element> = Vec::new();
     // The first line is `ply`, checked before.
@@ -392,12 +392,20 @@ fn parse_header(text: &str) -> Result<Header, Problem> {
                 let count_span = span_of(c_at, count);
                 let count: usize = count.parse().map_err(|_| {
                     Problem::at(
-                        count_span,
+                        count_span.clone(),
                         format!("`{count}` is not an element count"),
                         "expected a whole number",
                     )
                 })?;
                 extra(&mut ws, "an `element` line")?;
+                if count > limit && matches!(name, "vertex" | "face") {
+                    let what = if name == "vertex" {
+                        "vertices"
+                    } else {
+                        "faces"
+                    };
+                    return Err(super::too_many_elements(count_span, what, limit));
+                }
                 if let Some(first) = elements.iter().find(|e| e.name == name) {
                     let (line, _) = line_col(text, first.span.start);
                     return Err(Problem::at(
