@@ -309,3 +309,22 @@ fn an_image_that_cannot_be_read_is_an_io_error() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn a_box_of_mirrors_around_glass_at_depth_200_finishes_within_the_ray_budget() {
+    // Without the budget every sample's ray tree doubles every few levels: the
+    // command line ran 20 s at 64 x 48 with `max-rays = 1e9` before it was stopped.
+    let path = tests::repo_root().join("tests/hostile/mirror-box.toml");
+    let loaded = rt_scene::load(&path).unwrap_or_else(|e| panic!("{}", e.one_line()));
+    assert_eq!(loaded.scene.options.max_depth, 200);
+    assert_eq!(loaded.scene.options.max_rays, rt_optics::MAX_RAYS);
+    let film = render(&loaded, 16, 12, 1);
+    assert_eq!(film.width(), 16);
+    // A budget of one ray a sample sees only what the camera ray hits first.
+    let src = std::fs::read_to_string(&path)
+        .expect("reads")
+        .replace("min-intensity = 0", "min-intensity = 0\nmax-rays = 1");
+    let one = parse(&src).unwrap_or_else(|e| panic!("{}", e.one_line()));
+    assert_eq!(one.scene.options.max_rays, 1);
+    assert!(refused(&src.replace("max-rays = 1", "max-rays = 0")).contains("max-rays"));
+}

@@ -25,7 +25,9 @@ pub use film::{Film, Tile};
 pub use light::Light;
 pub use material::{Material, named_ior};
 pub use render::{ImageSettings, Renderer, TileReport};
-pub use scene::{Bounce, Refraction, Scene, ShadowRule, TraceOptions, fresnel_reflectance};
+pub use scene::{
+    Bounce, MAX_RAYS, Refraction, Scene, ShadowRule, TraceOptions, fresnel_reflectance,
+};
 pub use texture::Texture;
 pub use tonemap::{Rgb8Mapping, ToneMap};
 

@@ -105,7 +105,17 @@ pub struct TraceOptions {
     pub ambient_ior: f64,
     /// Which solids cast shadows.
     pub shadows: ShadowRule,
+    /// The most rays (the camera ray, reflections and refractions; shadow rays are
+    /// not counted) one camera sample may trace: past it a ray sees black, as one
+    /// past `max_depth` does. A ray tree doubles with each level a surface both
+    /// reflects and refracts, so a box of mirrors around glass at `max_depth = 200`
+    /// and `min_intensity = 0` would otherwise never finish. The default,
+    /// [`MAX_RAYS`], is far above what any gallery scene's samples use.
+    pub max_rays: u32,
 }
+
+/// The default of [`TraceOptions::max_rays`].
+pub const MAX_RAYS: u32 = 10_000;
 
 impl Default for TraceOptions {
     fn default() -> Self {
@@ -114,8 +124,18 @@ impl Default for TraceOptions {
             min_intensity: 0.001,
             ambient_ior: 1.0,
             shadows: ShadowRule::Opaque,
+            max_rays: MAX_RAYS,
         }
     }
+}
+
+/// What one camera sample's recursion carries from ray to ray: working space for set
+/// operators, whether a tie was met (the original's rules), and how many more rays it
+/// may trace.
+struct Walk<'s> {
+    scratch: &'s mut Vec<Hit>,
+    tie: bool,
+    rays_left: u32,
 }
 
 /// Everything that decides what a ray sees.
@@ -198,16 +218,24 @@ impl Scene {
         depth: u32,
         scratch: &mut Vec<Hit>,
     ) -> Rgb {
-        let mut tie = false;
+        let mut walk = self.walk(scratch);
         self.trace_from::<false>(
             ray,
             Departure::ANYWHERE,
             intensity,
             medium_ior,
             depth,
-            &mut tie,
-            scratch,
+            &mut walk,
         )
+    }
+
+    /// A new sample's walk.
+    fn walk<'s>(&self, scratch: &'s mut Vec<Hit>) -> Walk<'s> {
+        Walk {
+            scratch,
+            tie: false,
+            rays_left: self.options.max_rays,
+        }
     }
 
     /// The light a camera ray carries back by the original program's recursion
@@ -217,24 +245,22 @@ impl Scene {
     /// ambiguous. The rest of an ambiguous sample is not traced: the original
     /// abandons it too.
     pub fn trace_original(&self, ray: &Ray, scratch: &mut Vec<Hit>) -> Option<Rgb> {
-        let mut tie = false;
+        let mut walk = self.walk(scratch);
         let colour = self.trace_from::<true>(
             ray,
             Departure::ANYWHERE,
             Rgb::ONE,
             self.options.ambient_ior,
             0,
-            &mut tie,
-            scratch,
+            &mut walk,
         );
-        (!tie).then_some(colour)
+        (!walk.tie).then_some(colour)
     }
 
     /// [`Scene::trace_in`] for a ray that starts at `from` (a secondary ray, which
     /// need not test the solid it leaves when it cannot meet it again). With
     /// `ORIGINAL`, the original program's recursion instead ([`crate::Compat::Original`]):
     /// a tie sets `tie` and abandons the trace.
-    #[allow(clippy::too_many_arguments)]
     fn trace_from<const ORIGINAL: bool>(
         &self,
         ray: &Ray,
@@ -242,12 +268,16 @@ impl Scene {
         intensity: Rgb,
         medium_ior: f64,
         depth: u32,
-        tie: &mut bool,
-        scratch: &mut Vec<Hit>,
+        walk: &mut Walk<'_>,
     ) -> Rgb {
         if !ORIGINAL && (depth > self.options.max_depth || self.is_dropped(intensity)) {
             return Rgb::ZERO;
         }
+        if walk.rays_left == 0 {
+            return Rgb::ZERO;
+        }
+        walk.rays_left -= 1;
+        let scratch = &mut *walk.scratch;
         let Some(hit) = self
             .geometry
             .closest_hit_from(ray, from, 0.0, f64::INFINITY, scratch)
@@ -259,7 +289,7 @@ impl Scene {
                 .geometry
                 .is_tie(ray, from, &hit, TIE_TOLERANCE, scratch)
             {
-                *tie = true;
+                walk.tie = true;
                 return Rgb::ZERO;
             }
             // The original finds the hit before it checks the depth and the
@@ -268,7 +298,7 @@ impl Scene {
                 return Rgb::ZERO;
             }
         }
-        self.shade::<ORIGINAL>(ray, &hit, intensity, medium_ior, depth, tie, scratch)
+        self.shade::<ORIGINAL>(ray, &hit, intensity, medium_ior, depth, walk)
     }
 
     /// True if a ray of this intensity is not followed.
@@ -303,7 +333,6 @@ impl Scene {
 
     /// The light `ray` brings back from `hit`: matte, refraction, reflection. With
     /// `ORIGINAL`, by the original's rules ([`crate::Compat::Original`]).
-    #[allow(clippy::too_many_arguments)]
     fn shade<const ORIGINAL: bool>(
         &self,
         ray: &Ray,
@@ -311,8 +340,7 @@ impl Scene {
         intensity: Rgb,
         medium_ior: f64,
         depth: u32,
-        tie: &mut bool,
-        scratch: &mut Vec<Hit>,
+        walk: &mut Walk<'_>,
     ) -> Rgb {
         let material = self.material(hit);
         let mesh_uv = self.mesh_uv(material, hit);
@@ -335,7 +363,7 @@ impl Scene {
             let weight = material.opacity * material.matte_at(hit, mesh_uv) * intensity;
             // The original gathers every matte term.
             if ORIGINAL || !self.is_dropped(weight) {
-                colour += weight * self.direct_light_for::<ORIGINAL>(lit, scratch);
+                colour += weight * self.direct_light_for::<ORIGINAL>(lit, walk.scratch);
             }
         }
         if material.transparency() <= 0.0 && material.gloss == Rgb::ZERO {
@@ -355,10 +383,9 @@ impl Scene {
                 refraction.weight * intensity,
                 refraction.ior,
                 depth + 1,
-                tie,
-                scratch,
+                walk,
             );
-            if ORIGINAL && *tie {
+            if ORIGINAL && walk.tie {
                 return Rgb::ZERO;
             }
         }
@@ -374,8 +401,7 @@ impl Scene {
             reflected_intensity,
             medium_ior,
             depth + 1,
-            tie,
-            scratch,
+            walk,
         );
         colour
     }

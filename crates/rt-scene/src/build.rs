@@ -108,6 +108,9 @@ pub(crate) struct Context<'p> {
     pub base: &'p Path,
 }
 
+/// The most rays a camera sample may be allowed (`[render] max-rays`).
+const MAX_RAYS_PER_SAMPLE: i64 = 1_000_000_000;
+
 /// Deepest recursion accepted; each level is a stack frame of the tracer.
 const MAX_DEPTH: i64 = 200;
 
@@ -341,12 +344,20 @@ fn render_options(def: &RenderDef) -> Result<(TraceOptions, Rgb)> {
         Some(ShadowDef::Opaque) | None => ShadowRule::Opaque,
         Some(ShadowDef::Transparent) => ShadowRule::Transparent,
     };
+    let max_rays = int_in(
+        def.max_rays.as_ref(),
+        i64::from(rt_optics::MAX_RAYS),
+        1,
+        MAX_RAYS_PER_SAMPLE,
+        "rays per sample (max-rays)",
+    )?;
     Ok((
         TraceOptions {
             max_depth,
             min_intensity,
             ambient_ior,
             shadows,
+            max_rays,
         },
         background,
     ))

@@ -99,6 +99,7 @@ pub(crate) struct RenderDef {
     pub background: Option<Spanned<Colour>>,
     pub max_depth: Option<Spanned<i64>>,
     pub min_intensity: Option<Spanned<f64>>,
+    pub max_rays: Option<Spanned<i64>>,
     pub ambient_ior: Option<Spanned<Ior>>,
     pub shadows: Option<ShadowDef>,
 }
