@@ -7,6 +7,7 @@
 #![forbid(unsafe_code)]
 
 mod args;
+mod interrupt;
 mod output;
 mod parallel;
 mod stats;
@@ -32,6 +33,7 @@ pub const EXIT_USAGE: u8 = 2;
 
 /// Runs a parsed command line and returns the process exit code.
 pub fn run(cli: Cli) -> ExitCode {
+    interrupt::install();
     match cli.command {
         Command::Render(args) => render(&args),
         Command::Check { scene } => match rt_scene::load(&scene) {

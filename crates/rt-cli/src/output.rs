@@ -1,6 +1,7 @@
 //! Writing images: PNG (8-bit, tone-mapped) or EXR (linear f32 RGB), always to a
 //! temporary file in the target folder that is renamed into place, so a failed or
-//! killed render never leaves a truncated image behind.
+//! killed render never leaves a truncated image behind (see `interrupt.rs` for
+//! signals and the temporary files a SIGKILL leaves).
 
 use rt_optics::{Film, ToneMap};
 use std::io::{BufWriter, Seek, Write};
@@ -129,17 +130,7 @@ pub fn write_image(
         path: shown.clone(),
         source,
     };
-    let name = path
-        .file_name()
-        .map_or_else(|| "image".into(), |n| n.to_string_lossy().into_owned());
-    let prefix = format!(".{name}.");
-    let mut builder = tempfile::Builder::new();
-    builder.prefix(&prefix).suffix(".tmp");
-    // Temporary files are private (0600) by default; the image should be readable like
-    // any other file the user writes.
-    #[cfg(unix)]
-    builder.permissions(std::os::unix::fs::PermissionsExt::from_mode(0o644));
-    let temp = builder.tempfile_in(folder_of(path)).map_err(io)?;
+    let temp = crate::interrupt::Temporary::create(folder_of(path)).map_err(io)?;
     {
         let mut writer = BufWriter::new(temp.as_file());
         match format {
@@ -154,7 +145,7 @@ pub fn write_image(
     }
     temp.as_file().sync_all().map_err(io)?;
     // The temporary file is deleted on drop if `persist` fails.
-    temp.persist(path).map_err(|e| io(e.error))?;
+    temp.persist(path).map_err(io)?;
     Ok(())
 }
 
@@ -180,6 +171,7 @@ fn encode_png<W: Write>(
     let mut stream = writer.stream_writer().map_err(text)?;
     let mapping = tonemap.mapping(film);
     let row_len = 3 * w as usize;
+    let pause = write_pause();
     let mut row = Vec::new();
     row.try_reserve_exact(row_len)
         .map_err(|_| format!("no memory for a row of {row_len} bytes"))?;
@@ -187,9 +179,21 @@ fn encode_png<W: Write>(
     for y in 0..h {
         mapping.row(film, y, &mut row);
         stream.write_all(&row).map_err(|e| e.to_string())?;
+        if let Some(pause) = pause {
+            stream.flush().map_err(|e| e.to_string())?;
+            std::thread::sleep(pause);
+        }
     }
     stream.finish().map_err(text)?;
     writer.finish().map_err(text)
+}
+
+/// For the tests of interrupts during a write: `RT_TEST_WRITE_PAUSE_MS` makes the
+/// PNG writer pause that long after each row (so a signal can be sent while the
+/// temporary file is half written). Not for use otherwise.
+fn write_pause() -> Option<std::time::Duration> {
+    let ms: u64 = std::env::var("RT_TEST_WRITE_PAUSE_MS").ok()?.parse().ok()?;
+    Some(std::time::Duration::from_millis(ms.min(10_000)))
 }
 
 fn encode_exr<W: Write + Seek>(film: &Film, out: &mut W) -> Result<(), String> {

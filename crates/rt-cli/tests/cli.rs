@@ -360,3 +360,97 @@ fn png_compression_levels_keep_the_pixels() {
     );
     assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
 }
+
+/// Starts a small render whose PNG writer pauses after each row, waits until its
+/// temporary file exists, and returns the child and that file's name.
+#[cfg(unix)]
+fn render_paused_in_its_write(dir: &Path) -> (std::process::Child, String) {
+    let child = rt()
+        .arg("render")
+        .arg(repo("scenes/sphere.toml"))
+        .arg("-o")
+        .arg(dir.join("out.png"))
+        .args(["--width", "64", "--height", "48", "-q"])
+        .env("RT_TEST_WRITE_PAUSE_MS", "200")
+        .stdin(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    for _ in 0..300 {
+        if let Some(name) = listing(dir).into_iter().find(|n| n.ends_with(".tmp")) {
+            return (child, name);
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    panic!("no temporary file appeared: {:?}", listing(dir));
+}
+
+#[cfg(unix)]
+#[test]
+fn an_interrupted_write_removes_its_temporary_file_and_exits_128_plus_the_signal() {
+    for (signal, code) in [("INT", 130), ("TERM", 143)] {
+        let dir = tempfile::tempdir().unwrap();
+        let (mut child, temp) = render_paused_in_its_write(dir.path());
+        assert!(temp.starts_with(".rt-") && temp.len() < 100, "{temp}");
+        let sent = Command::new("kill")
+            .arg(format!("-{signal}"))
+            .arg(child.id().to_string())
+            .status()
+            .unwrap();
+        assert!(sent.success());
+        let status = child.wait().unwrap();
+        assert_eq!(status.code(), Some(code), "SIG{signal}");
+        assert!(
+            listing(dir.path()).is_empty(),
+            "SIG{signal}: {:?}",
+            listing(dir.path())
+        );
+    }
+}
+
+#[cfg(target_os = "linux")]
+#[test]
+fn a_killed_write_leaves_a_temporary_file_the_next_run_removes() {
+    let dir = tempfile::tempdir().unwrap();
+    let (mut child, temp) = render_paused_in_its_write(dir.path());
+    child.kill().unwrap();
+    child.wait().unwrap();
+    assert_eq!(
+        listing(dir.path()),
+        [temp.clone()],
+        "SIGKILL leaves its file"
+    );
+    // Another host's temporary file, or a live process's, is not touched.
+    let live = format!(
+        ".rt-{}-1-abcdef.tmp",
+        std::fs::read_to_string("/proc/sys/kernel/hostname")
+            .unwrap()
+            .trim()
+    );
+    let other = ".rt-some-other-host-99999999-abcdef.tmp";
+    std::fs::write(dir.path().join(&live), b"").unwrap();
+    std::fs::write(dir.path().join(other), b"").unwrap();
+    let out = render(
+        "scenes/sphere.toml",
+        &dir.path().join("out.png"),
+        &["--width", "8", "--height", "6"],
+    );
+    assert!(out.status.success(), "{}", stderr(&out));
+    let mut expected = vec![live, other.to_owned(), "out.png".to_owned()];
+    expected.sort();
+    assert_eq!(listing(dir.path()), expected);
+}
+
+#[test]
+fn an_output_name_of_255_bytes_is_written() {
+    let dir = tempfile::tempdir().unwrap();
+    let name = format!("{}.png", "n".repeat(251));
+    assert_eq!(name.len(), 255);
+    let out = render(
+        "scenes/sphere.toml",
+        &dir.path().join(&name),
+        &["--width", "8", "--height", "6"],
+    );
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert_eq!(listing(dir.path()), [name]);
+}
