@@ -365,7 +365,7 @@ fn png_compression_levels_keep_the_pixels() {
 /// temporary file exists, and returns the child and that file's name.
 #[cfg(unix)]
 fn render_paused_in_its_write(dir: &Path) -> (std::process::Child, String) {
-    let child = rt()
+    let mut child = rt()
         .arg("render")
         .arg(repo("scenes/sphere.toml"))
         .arg("-o")
@@ -382,6 +382,8 @@ fn render_paused_in_its_write(dir: &Path) -> (std::process::Child, String) {
         }
         std::thread::sleep(Duration::from_millis(20));
     }
+    let _ = child.kill();
+    let _ = child.wait();
     panic!("no temporary file appeared: {:?}", listing(dir));
 }
 
