@@ -417,11 +417,7 @@ fn a_killed_write_leaves_a_temporary_file_the_next_run_removes() {
     let (mut child, temp) = render_paused_in_its_write(dir.path());
     child.kill().unwrap();
     child.wait().unwrap();
-    assert_eq!(
-        listing(dir.path()),
-        [temp.clone()],
-        "SIGKILL leaves its file"
-    );
+    assert_eq!(listing(dir.path()), [temp], "SIGKILL leaves its file");
     // Another host's temporary file, or a live process's, is not touched.
     let live = format!(
         ".rt-{}-1-abcdef.tmp",
