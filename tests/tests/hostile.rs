@@ -328,3 +328,49 @@ fn a_box_of_mirrors_around_glass_at_depth_200_finishes_within_the_ray_budget() {
     assert_eq!(one.scene.options.max_rays, 1);
     assert!(refused(&src.replace("max-rays = 1", "max-rays = 0")).contains("max-rays"));
 }
+
+#[test]
+fn numbers_that_would_overflow_the_image_are_refused() {
+    let object = |extra: &str| {
+        format!("[[objects]]\nsphere = {{ radius = 1, center = [0, 0, -5] }}\n{extra}\n")
+    };
+    for (src, expected) in [
+        (
+            object("transform = [{ translate = [1e308, 0, 0] }, { translate = [1e308, 0, 0] }]"),
+            "number 1e308 is too large",
+        ),
+        (
+            object("transform = [{ scale = [5e-324, 1, 1] }]"),
+            "cannot be undone",
+        ),
+        (
+            "[camera]\neye = [1e300, 0, 0]\ntarget = [-1e300, 0, 0]\n".to_owned(),
+            "number 1e300 is too large",
+        ),
+        (
+            "[camera]\nzoom = 1e300\n".to_owned(),
+            "zoom 1e300 is too large",
+        ),
+        (
+            "[[lights]]\nposition = [0, 0, 0]\ncolor = [1e20, 1, 1]\n".to_owned(),
+            "too bright",
+        ),
+        (
+            object("").replace("radius = 1", "radius = 1e300"),
+            "sphere radius 1e300 is too large",
+        ),
+    ] {
+        let message = refused(&src);
+        assert!(message.contains(expected), "{src}\n{message}");
+    }
+    // Animate steps that accumulate to a zero scale by frame 2,000 (0.5^2000 = 0).
+    let src = object("animate = [{ scale = [0.5, 0.5, 0.5] }]") + "[animation]\nframes = 3000\n";
+    let err = rt_scene::parse_frame(&src, "hostile.toml", 2_000).expect_err("refused");
+    assert!(
+        err.one_line().contains("in frame 1075")
+            || err.one_line().contains("scale the solid to nothing"),
+        "{}",
+        err.one_line()
+    );
+    assert!(rt_scene::parse_frame(&src, "hostile.toml", 100).is_ok());
+}

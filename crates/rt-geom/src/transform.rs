@@ -44,6 +44,10 @@ impl Transform {
             return None;
         }
         let to_object = to_world.inverse();
+        // A finite map can still have an infinite inverse (a scale of 5e-324).
+        if !to_object.matrix3.is_finite() || !to_object.translation.is_finite() {
+            return None;
+        }
         Some(Self {
             to_world,
             to_object,
@@ -84,6 +88,15 @@ impl Transform {
             to_object: self.to_object * next.to_object,
             normal_to_world: next.normal_to_world * self.normal_to_world,
         }
+    }
+
+    /// True if both maps are finite and invertible: what [`Transform::from_affine`]
+    /// checks, for a composition (by [`Transform::then`]) of valid transforms, which
+    /// can overflow (translations of 1e30, a scale of 0.5 a frame for 2,000 frames).
+    pub fn is_valid(&self) -> bool {
+        let finite = |m: &DAffine3| m.matrix3.is_finite() && m.translation.is_finite();
+        let det = self.to_world.matrix3.determinant();
+        finite(&self.to_world) && finite(&self.to_object) && det.is_finite() && det != 0.0
     }
 
     /// The object-to-world map.

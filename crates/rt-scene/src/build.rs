@@ -1,6 +1,7 @@
 //! From the parsed file to an [`rt_optics::Scene`]: checks ranges, resolves names,
 //! detects cycles, and places solids by their transforms.
 
+use crate::format::MAX_MAGNITUDE;
 use crate::format::{
     CameraDef, Colour, CompatDef, CuboidDef, ImageDef, Ior, LightDef, LightKind, MaterialDef,
     MeshDef, NodeDef, PolyhedronDef, RenderDef, SceneFile, ShadowDef, StepDef, TextureDef,
@@ -107,6 +108,13 @@ pub(crate) struct Context<'p> {
     /// The folder of the scene file.
     pub base: &'p Path,
 }
+
+/// The largest zoom of the original's camera: beyond it the pixels' directions
+/// differ by less than `f64` resolves.
+const MAX_ZOOM: f64 = 1e6;
+
+/// The brightest component of a light's colour.
+const MAX_LIGHT: f64 = 1e6;
 
 /// The most rays a camera sample may be allowed (`[render] max-rays`).
 const MAX_RAYS_PER_SAMPLE: i64 = 1_000_000_000;
@@ -243,9 +251,17 @@ fn camera(def: &Spanned<CameraDef>) -> Result<Camera> {
         || c.aperture.is_some()
         || c.focus_distance.is_some();
     match (&c.zoom, look_at_keys) {
-        (Some(zoom), false) => Ok(Camera::Zoom {
-            zoom: positive(zoom, "zoom")?,
-        }),
+        (Some(zoom), false) => {
+            let zoom = positive(zoom, "zoom")?;
+            if zoom > MAX_ZOOM {
+                return Err(BuildError::new(
+                    c.zoom.as_ref().map_or(0..0, Spanned::span),
+                    format!("zoom {zoom} is too large: every pixel would see the same direction"),
+                    "expected a zoom of at most 1e6",
+                ));
+            }
+            Ok(Camera::Zoom { zoom })
+        }
         (None, true) => {
             let missing = |key: &str| {
                 BuildError::new(
@@ -263,6 +279,13 @@ fn camera(def: &Spanned<CameraDef>) -> Result<Camera> {
                 None => 40.0,
             };
             let forward = target - eye;
+            if !forward.length_squared().is_finite() {
+                return Err(BuildError::new(
+                    span_of(c.target.as_ref(), def),
+                    "the camera's `target` is too far from its `eye`",
+                    "their distance overflows",
+                ));
+            }
             if forward.length_squared() == 0.0 {
                 return Err(BuildError::new(
                     span_of(c.target.as_ref(), def),
@@ -774,6 +797,7 @@ impl<'a> Builder<'a> {
             let (transform, new_centre) = self.step(step, centre)?;
             solid = solid.transformed(transform);
             centre = new_centre;
+            check_placement(&solid, centre, step.span(), None)?;
         }
         // Animation: the steps once per frame, each about the centre as it is then
         // (the original's blockmovie turns the block a little more every frame).
@@ -785,14 +809,20 @@ impl<'a> Builder<'a> {
                 }
             }
             let mut per_frame = Transform::IDENTITY;
-            for _ in 0..self.frame {
+            for frame in 0..self.frame {
                 for step in &node.animate {
                     let (transform, new_centre) = self.step(step, centre)?;
                     per_frame = per_frame.then(&transform);
                     centre = new_centre;
+                    if !per_frame.is_valid() || !centre.is_finite() {
+                        return Err(placement_error(step.span(), Some(frame + 1)));
+                    }
                 }
             }
             solid = solid.transformed(per_frame);
+            if let Some(step) = node.animate.last() {
+                check_placement(&solid, centre, step.span(), Some(self.frame))?;
+            }
         }
         Ok((solid, centre))
     }
@@ -1242,6 +1272,37 @@ impl<'a> Builder<'a> {
     }
 }
 
+/// The error for a solid whose transforms, composed up to the step at `span` (in
+/// frame `frame` of an animation), can no longer be represented or undone.
+fn placement_error(span: Range<usize>, frame: Option<u32>) -> BuildError {
+    let when = frame.map_or(String::new(), |f| format!(" in frame {f}"));
+    BuildError::new(
+        span,
+        format!("the transforms up to this step{when} scale the solid to nothing or move it out of range"),
+        "the composed transform overflows here",
+    )
+    .with_help("numbers overflow past about 1e308 and vanish below about 1e-308; animate steps repeat once per frame")
+}
+
+/// Checks that `solid`, placed by the steps up to the one at `span`, still has a
+/// valid transform, and its centre is finite.
+fn check_placement(
+    solid: &Solid,
+    centre: DVec3,
+    span: Range<usize>,
+    frame: Option<u32>,
+) -> Result<()> {
+    let valid = match solid {
+        Solid::Transformed(t) => t.0.is_valid(),
+        _ => true,
+    };
+    if valid && centre.is_finite() {
+        Ok(())
+    } else {
+        Err(placement_error(span, frame))
+    }
+}
+
 /// A mesh solid placed at `centre`.
 fn placed_mesh(mesh: Mesh, centre: DVec3) -> Option<(Solid, DVec3)> {
     let solid = Solid::Mesh(Arc::new(mesh));
@@ -1417,7 +1478,21 @@ fn vec3_plain(v: Vec3) -> DVec3 {
     DVec3::from_array(v.0)
 }
 
+/// The error for a number larger in size than [`MAX_MAGNITUDE`], if `x` is.
+fn too_large(v: &Spanned<f64>, what: &str) -> Result<()> {
+    let x = *v.get_ref();
+    if x.abs() > MAX_MAGNITUDE {
+        return Err(BuildError::new(
+            v.span(),
+            format!("{what} {x:e} is too large: numbers in a scene are of size at most 1e30"),
+            "expected a number of size at most 1e30",
+        ));
+    }
+    Ok(())
+}
+
 fn finite(v: &Spanned<f64>, what: &str) -> Result<f64> {
+    too_large(v, what)?;
     let x = *v.get_ref();
     if x.is_finite() {
         Ok(x)
@@ -1431,6 +1506,7 @@ fn finite(v: &Spanned<f64>, what: &str) -> Result<f64> {
 }
 
 fn positive(v: &Spanned<f64>, what: &str) -> Result<f64> {
+    too_large(v, what)?;
     let x = *v.get_ref();
     if x.is_finite() && x > 0.0 {
         Ok(x)
@@ -1444,6 +1520,7 @@ fn positive(v: &Spanned<f64>, what: &str) -> Result<f64> {
 }
 
 fn non_negative(v: &Spanned<f64>, what: &str) -> Result<f64> {
+    too_large(v, what)?;
     let x = *v.get_ref();
     if x.is_finite() && x >= 0.0 {
         Ok(x)
@@ -1520,6 +1597,14 @@ fn unit_colour(c: &Spanned<Colour>, what: &str) -> Result<Rgb> {
 /// A light or background colour: components finite and `>= 0`, may exceed 1.
 fn light_colour(c: &Spanned<Colour>, what: &str) -> Result<Rgb> {
     let [r, g, b] = c.get_ref().0;
+    if [r, g, b].iter().any(|x| *x > MAX_LIGHT) {
+        return Err(BuildError::new(
+            c.span(),
+            format!("{what} [{r}, {g}, {b}] is too bright"),
+            "expected every component at most 1e6",
+        )
+        .with_help("a light's colour is its intensity; images overflow past about 1e6 (use `exposure` to darken)"));
+    }
     if [r, g, b].iter().all(|x| x.is_finite() && *x >= 0.0) {
         Ok(Rgb::new(r, g, b))
     } else {

@@ -376,6 +376,11 @@ pub(crate) enum Ior {
     Named(String),
 }
 
+/// The largest size of a number in a scene: squares and fourth powers of coordinates
+/// (a torus's quartic) must not overflow, and sums of translations must stay finite.
+/// The observable universe is about 1e27 metres across.
+pub(crate) const MAX_MAGNITUDE: f64 = 1e30;
+
 /// Reads exactly three finite numbers from a sequence (TOML allows `inf` and `nan`,
 /// which no point, direction, colour or scale may hold).
 fn three_numbers<'de, A: SeqAccess<'de>>(seq: A) -> Result<[f64; 3], A::Error> {
@@ -397,6 +402,11 @@ fn finite_numbers<'de, A: SeqAccess<'de>, const N: usize>(
                 de::Unexpected::Float(x),
                 &"a finite number",
             ));
+        }
+        if x.abs() > MAX_MAGNITUDE {
+            return Err(de::Error::custom(format!(
+                "number {x:e} is too large: numbers in a scene are of size at most 1e30"
+            )));
         }
         *slot = x;
     }
