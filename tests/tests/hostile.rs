@@ -374,3 +374,23 @@ fn numbers_that_would_overflow_the_image_are_refused() {
     );
     assert!(rt_scene::parse_frame(&src, "hostile.toml", 100).is_ok());
 }
+
+#[test]
+fn careless_values_get_messages_in_the_files_words() {
+    for (src, expected) in [
+        (
+            "[image]\nwidth = 1979-05-27T07:32:00Z\n",
+            "hostile.toml:2:9: wrong type: found a date-time",
+        ),
+        (
+            "[[objects]]\nsphere = []\n",
+            "hostile.toml:2:10: wrong type: found an array",
+        ),
+        (
+            "[render]\nmax-depth =\n",
+            "hostile.toml:2:12: a value is missing after `=`",
+        ),
+    ] {
+        assert_eq!(refused(src), expected, "{src}");
+    }
+}

@@ -44,25 +44,25 @@ pub struct RenderArgs {
     #[arg(short, long)]
     pub output: PathBuf,
     /// Image width in pixels (default: the scene's).
-    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=65536))]
+    #[arg(long, allow_negative_numbers = true, value_parser = clap::value_parser!(u32).range(1..=65536))]
     pub width: Option<u32>,
     /// Image height in pixels (default: the scene's).
-    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=65536))]
+    #[arg(long, allow_negative_numbers = true, value_parser = clap::value_parser!(u32).range(1..=65536))]
     pub height: Option<u32>,
     /// Supersampling: N x N samples a pixel (default: the scene's).
-    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=32))]
+    #[arg(long, allow_negative_numbers = true, value_parser = clap::value_parser!(u32).range(1..=32))]
     pub aa: Option<u32>,
     /// Adaptive supersampling: a pixel gets all N x N samples only where the centre
     /// samples around it differ by more than contrast C (0 to 1; e.g. 0.05), else
     /// its centre sample (default: the scene's, else off).
-    #[arg(long, value_name = "C", value_parser = parse_contrast, conflicts_with = "no_adaptive")]
+    #[arg(long, value_name = "C", allow_negative_numbers = true, value_parser = parse_contrast, conflicts_with = "no_adaptive")]
     pub adaptive: Option<f64>,
     /// Every pixel gets all N x N samples, whatever the scene file says.
     #[arg(long)]
     pub no_adaptive: bool,
     /// Worker threads, 1 to 1024 (default: all available cores). The image is the
     /// same for any.
-    #[arg(long, value_parser = parse_threads)]
+    #[arg(long, allow_negative_numbers = true, value_parser = parse_threads)]
     pub threads: Option<NonZero<usize>>,
     /// Tone mapping for PNG output (default: the scene's).
     #[arg(long, value_enum)]

@@ -71,12 +71,6 @@ fn render(args: &RenderArgs) -> ExitCode {
     };
     for frame in frames.frames() {
         let path = pattern.path(frame);
-        if args.resume && output::is_complete_image(&path, format) {
-            if !args.quiet {
-                eprintln!("frame {frame}: {} is complete, skipped", path.display());
-            }
-            continue;
-        }
         if let Err(code) = render_frame(args, frame, &path, format) {
             return code;
         }
@@ -106,6 +100,14 @@ fn render_frame(
         return Err(ExitCode::from(EXIT_IO));
     }
     let (image, tonemap) = settings(&loaded, args);
+    // A frame already written whole, at this size, is kept (`--resume`); one of
+    // another size, or cut short by something other than rt, is rendered again.
+    if args.resume && output::is_complete_image(path, format, image.width, image.height) {
+        if !args.quiet {
+            eprintln!("frame {frame}: {} is complete, skipped", path.display());
+        }
+        return Ok(());
+    }
     let threads = args.threads.map_or_else(
         || std::thread::available_parallelism().map_or(1, std::num::NonZero::get),
         std::num::NonZero::get,

@@ -82,20 +82,31 @@ fn folder_of(path: &Path) -> &Path {
     }
 }
 
-/// True if `path` holds a complete image of `format`: it exists and its decoder reads
-/// it to the end (writes are atomic, so a partial file can only come from elsewhere).
-pub(crate) fn is_complete_image(path: &Path, format: OutputFormat) -> bool {
+/// True if `path` holds a complete `width` x `height` image of `format`: it exists,
+/// has that size, and its decoder reads it to the end (writes are atomic, so a
+/// partial file can only come from elsewhere).
+pub(crate) fn is_complete_image(
+    path: &Path,
+    format: OutputFormat,
+    width: u32,
+    height: u32,
+) -> bool {
     if !path.is_file() {
         return false;
     }
     match format {
-        OutputFormat::Png => image::open(path).is_ok(),
+        OutputFormat::Png => {
+            image::open(path).is_ok_and(|img| img.width() == width && img.height() == height)
+        }
         OutputFormat::Exr => exr::prelude::read_first_rgba_layer_from_file(
             path,
             |_, _| (),
             |(), _, _: (f32, f32, f32, f32)| {},
         )
-        .is_ok(),
+        .is_ok_and(|img| {
+            let size = img.layer_data.size;
+            size.width() == width as usize && size.height() == height as usize
+        }),
     }
 }
 
@@ -137,9 +148,15 @@ pub fn write_image(
             OutputFormat::Png => encode_png(film, tonemap, compression, &mut writer),
             OutputFormat::Exr => encode_exr(film, &mut writer),
         }
-        .map_err(|message| WriteError::Encode {
-            path: shown.clone(),
-            message,
+        .map_err(|e| match e {
+            EncodeError::Io(source) => WriteError::Io {
+                path: shown.clone(),
+                source,
+            },
+            EncodeError::Other(message) => WriteError::Encode {
+                path: shown.clone(),
+                message,
+            },
         })?;
         writer.flush().map_err(io)?;
     }
@@ -147,6 +164,37 @@ pub fn write_image(
     // The temporary file is deleted on drop if `persist` fails.
     temp.persist(path).map_err(io)?;
     Ok(())
+}
+
+/// Why an encoder stopped: the file could not be written (a full disk is this, not
+/// an encoding problem), or something else.
+enum EncodeError {
+    Io(std::io::Error),
+    Other(String),
+}
+
+impl From<png::EncodingError> for EncodeError {
+    fn from(e: png::EncodingError) -> Self {
+        match e {
+            png::EncodingError::IoError(e) => EncodeError::Io(e),
+            e => EncodeError::Other(e.to_string()),
+        }
+    }
+}
+
+impl From<std::io::Error> for EncodeError {
+    fn from(e: std::io::Error) -> Self {
+        EncodeError::Io(e)
+    }
+}
+
+impl From<exr::error::Error> for EncodeError {
+    fn from(e: exr::error::Error) -> Self {
+        match e {
+            exr::error::Error::Io(e) => EncodeError::Io(e),
+            e => EncodeError::Other(e.to_string()),
+        }
+    }
 }
 
 /// Writes `film` as an 8-bit RGB PNG a row at a time, so no image-sized buffer is
@@ -159,33 +207,32 @@ fn encode_png<W: Write>(
     tonemap: &ToneMap,
     compression: PngCompression,
     out: &mut W,
-) -> Result<(), String> {
-    let text = |e: png::EncodingError| e.to_string();
+) -> Result<(), EncodeError> {
     let (w, h) = (film.width(), film.height());
     let mut encoder = png::Encoder::new(out, w, h);
     encoder.set_color(png::ColorType::Rgb);
     encoder.set_depth(png::BitDepth::Eight);
     encoder.set_compression(compression.level());
     encoder.set_filter(png::Filter::Adaptive);
-    let mut writer = encoder.write_header().map_err(text)?;
-    let mut stream = writer.stream_writer().map_err(text)?;
+    let mut writer = encoder.write_header()?;
+    let mut stream = writer.stream_writer()?;
     let mapping = tonemap.mapping(film);
     let row_len = 3 * w as usize;
     let pause = write_pause();
     let mut row = Vec::new();
     row.try_reserve_exact(row_len)
-        .map_err(|_| format!("no memory for a row of {row_len} bytes"))?;
+        .map_err(|_| EncodeError::Other(format!("no memory for a row of {row_len} bytes")))?;
     row.resize(row_len, 0);
     for y in 0..h {
         mapping.row(film, y, &mut row);
-        stream.write_all(&row).map_err(|e| e.to_string())?;
+        stream.write_all(&row)?;
         if let Some(pause) = pause {
-            stream.flush().map_err(|e| e.to_string())?;
+            stream.flush()?;
             std::thread::sleep(pause);
         }
     }
-    stream.finish().map_err(text)?;
-    writer.finish().map_err(text)
+    stream.finish()?;
+    Ok(writer.finish()?)
 }
 
 /// For the tests of interrupts during a write: `RT_TEST_WRITE_PAUSE_MS` makes the
@@ -196,7 +243,7 @@ fn write_pause() -> Option<std::time::Duration> {
     Some(std::time::Duration::from_millis(ms.min(10_000)))
 }
 
-fn encode_exr<W: Write + Seek>(film: &Film, out: &mut W) -> Result<(), String> {
+fn encode_exr<W: Write + Seek>(film: &Film, out: &mut W) -> Result<(), EncodeError> {
     use exr::prelude::*;
     let (w, h) = (film.width() as usize, film.height() as usize);
     let pixels = film.pixels();
@@ -210,9 +257,8 @@ fn encode_exr<W: Write + Seek>(film: &Film, out: &mut W) -> Result<(), String> {
         Encoding::SMALL_LOSSLESS,
         channels,
     );
-    Image::from_layer(layer)
+    Ok(Image::from_layer(layer)
         .write()
         .non_parallel()
-        .to_buffered(out)
-        .map_err(|e| e.to_string())
+        .to_buffered(out)?)
 }

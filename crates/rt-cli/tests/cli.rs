@@ -452,3 +452,42 @@ fn an_output_name_of_255_bytes_is_written() {
     assert!(out.status.success(), "{}", stderr(&out));
     assert_eq!(listing(dir.path()), [name]);
 }
+
+#[test]
+fn negative_numbers_are_refused_as_values_not_taken_for_options() {
+    for flag in ["--width", "--height", "--aa", "--threads"] {
+        let out = run(rt()
+            .arg("render")
+            .arg(repo("scenes/sphere.toml"))
+            .args(["-o", "x.png", flag, "-1"]));
+        assert_eq!(out.status.code(), Some(2), "{flag}");
+        let err = stderr(&out);
+        assert!(err.contains("invalid value '-1'"), "{flag}: {err}");
+        assert!(!err.contains("-- -1"), "{flag}: {err}");
+    }
+}
+
+#[test]
+fn resume_renders_again_a_frame_of_another_size() {
+    let dir = tempfile::tempdir().unwrap();
+    let pattern = dir.path().join("f#.png");
+    let args = ["--frames", "0", "--width", "8", "--height", "6", "--resume"];
+    let first = render("scenes/blockmovie.toml", &pattern, &args);
+    assert!(first.status.success(), "{}", stderr(&first));
+    let frame = dir.path().join("f0.png");
+    assert_eq!(image::image_dimensions(&frame).unwrap(), (8, 6));
+    // Same size: kept.
+    let again = render("scenes/blockmovie.toml", &pattern, &args);
+    assert!(
+        stderr(&again).contains("is complete, skipped"),
+        "{}",
+        stderr(&again)
+    );
+    // Another size: rendered again at it.
+    let bigger = [
+        "--frames", "0", "--width", "10", "--height", "6", "--resume",
+    ];
+    let out = render("scenes/blockmovie.toml", &pattern, &bigger);
+    assert!(!stderr(&out).contains("skipped"), "{}", stderr(&out));
+    assert_eq!(image::image_dimensions(&frame).unwrap(), (10, 6));
+}

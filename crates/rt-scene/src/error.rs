@@ -77,7 +77,7 @@ impl SceneError {
         Self(Box::new(Details {
             kind,
             file: file.to_owned(),
-            message,
+            message: escaped(&message).into_owned(),
             source_code: Excerpt::empty(file),
             span: None,
             label: String::new(),
@@ -195,6 +195,35 @@ impl SceneError {
             Some((what, expected)) => (what, Some(expected)),
             None => (text, None),
         };
+        let span = err.span().unwrap_or(0..0);
+        let at = |r: std::ops::Range<usize>| src.get(r).unwrap_or("");
+        let value = at(span.clone()).trim();
+        let before = at(0..span.start).trim_end();
+        // A key with nothing after its `=`: the parser asks for quotes.
+        if what == "string values must be quoted" && value.is_empty() && before.ends_with('=') {
+            return Self::invalid(
+                file,
+                src,
+                span,
+                "a value is missing after `=`".to_owned(),
+                "expected a value here".to_owned(),
+                None,
+            );
+        }
+        // A date-time reaches serde as a table of one private key.
+        let is_date_time = value.len() >= 10
+            && value.as_bytes()[..4].iter().all(u8::is_ascii_digit)
+            && value.as_bytes()[4] == b'-';
+        let what = if what == "invalid type: map" && is_date_time {
+            "invalid type: a date-time"
+        } else if what.starts_with("invalid length")
+            && expected.is_some_and(|e| e.starts_with("struct "))
+        {
+            // An array where a table belongs (`sphere = []`).
+            "invalid type: sequence"
+        } else {
+            what
+        };
         let (message, label) = match (what.strip_prefix("invalid type: integer "), expected) {
             // toml reads integers beyond i64 as i128, which no field accepts.
             (Some(found), Some(_)) if found.ends_with(" as i128") => (
@@ -213,7 +242,7 @@ impl SceneError {
             }
             (_, None) => (toml_message(what), "here".to_owned()),
         };
-        Self::invalid(file, src, err.span().unwrap_or(0..0), message, label, None)
+        Self::invalid(file, src, span, message, label, None)
     }
 
     /// The same error as one of kind `kind` (an image file that cannot be read,
