@@ -761,16 +761,16 @@ trait Data {
 fn truncated(e: &Element, index: usize, at: Option<(usize, usize)>) -> Problem {
     let message = match at {
         Some((start, end)) if start == end => format!(
-            "the data ends before {} {index} (byte {start}), of the {} the header declares",
-            e.name, e.count
+            "the header declares {} `{}` elements, but the data ends before {} {index} (byte {start})",
+            e.count, e.name, e.name
         ),
         Some((start, _)) => format!(
-            "the data ends inside {} {index}, which starts at byte {start}, of the {} the \
-             header declares",
-            e.name, e.count
+            "the header declares {} `{}` elements, but the data ends inside {} {index}, which \
+             starts at byte {start}",
+            e.count, e.name, e.name
         ),
         None => format!(
-            "the data ends after {index} of the {} `{}` elements the header declares",
+            "the header declares {} `{}` elements, but the data ends after {index} of them",
             e.count, e.name
         ),
     };
