@@ -394,3 +394,27 @@ fn careless_values_get_messages_in_the_files_words() {
         assert_eq!(refused(src), expected, "{src}");
     }
 }
+
+#[test]
+fn a_million_copies_of_one_triangle_are_traced_as_one() {
+    let mut obj = String::from("v -1 -1 -5\nv 1 -1 -5\nv 0 1 -5\nv 0 0 -6\n");
+    obj.push_str(&"f 1 2 3\n".repeat(1_000_000));
+    // Another order of the same points is another triangle (its arithmetic differs).
+    obj.push_str("f 2 3 1\nf 1 2 4\n");
+    let imported = rt_scene::parse_mesh(
+        obj.as_bytes(),
+        "copies.obj",
+        None,
+        &rt_scene::ImportOptions::default(),
+    )
+    .unwrap_or_else(|e| panic!("{}", e.one_line()));
+    let mesh = imported.mesh;
+    assert_eq!(mesh.triangle_count(), 1_000_002);
+    assert_eq!(mesh.traced_triangle_count(), 3);
+    // The first of the copies answers, as every copy would have.
+    let ray = rt_math::Ray::new(rt_math::DVec3::new(0.1, -0.2, 0.0), -rt_math::DVec3::Z);
+    let hit = mesh
+        .closest_triangle(&ray, 0.0, f64::INFINITY)
+        .expect("a hit");
+    assert_eq!(mesh.triangle_face(hit.triangle), 0);
+}

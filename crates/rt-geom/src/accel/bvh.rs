@@ -362,6 +362,11 @@ impl Bvh {
         (bvh, order)
     }
 
+    /// The number of primitives in the hierarchy.
+    pub(crate) fn primitive_count(&self) -> usize {
+        self.primitive_count
+    }
+
     /// The heap memory the hierarchy holds, in bytes.
     pub(crate) fn heap_bytes(&self) -> usize {
         match &self.tree {

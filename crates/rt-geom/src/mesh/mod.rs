@@ -28,6 +28,7 @@
 mod arrays;
 mod builder;
 mod convex;
+mod copies;
 
 pub mod polyhedra;
 pub mod triangle;
@@ -383,12 +384,37 @@ impl Mesh {
             let [a, b, c] = corners_of(&triangles[i]);
             Aabb::from_corners(a.min(b).min(c), a.max(b).max(c))
         };
-        // Whether the mesh is closed is found beside the BVH's build, on the same
-        // pool, where the build's serial top levels leave threads idle.
-        let (closed, (bvh, order)) = rayon::join(
-            || is_closed(&triangles, points.len()),
+        // Exact copies of a triangle (the same points in the same order, tag and
+        // texture coordinates) stay out of the tree: a ray could only ever report
+        // the first, and a million copies of one triangle would each be tested.
+        let same = |a: usize, b: usize| {
+            tags.as_ref().is_none_or(|t| t[a] == t[b]) && (uvs.is_empty() || uvs[a] == uvs[b])
+        };
+        // Whether the mesh is closed, and its copies, are found beside the BVH's
+        // build, on the same pool, where the build's serial top levels leave threads
+        // idle. (Every copy counts for closedness: a copied face leaves the mesh open,
+        // as it is.) A mesh with copies, which is rare, is built again without them.
+        let ((closed, copies), (bvh, order)) = rayon::join(
+            || {
+                (
+                    is_closed(&triangles, points.len()),
+                    copies::unique_triangles(&triangles, same),
+                )
+            },
             || Bvh::build(triangles.len(), box_of, kind),
         );
+        let (bvh, order) = match copies {
+            None => (bvh, order),
+            Some(copies) => {
+                drop((bvh, order));
+                let (bvh, order) =
+                    Bvh::build(copies.kept.len(), |k| box_of(copies.kept[k] as usize), kind);
+                let mut order: Vec<u32> = order.iter().map(|&k| copies.kept[k as usize]).collect();
+                // The copies after the tree's triangles: numbered, never traced.
+                order.extend_from_slice(&copies.dropped);
+                (bvh, order)
+            }
+        };
         // Each array in the tree's order; the old order is freed at once, not kept
         // (as a shadowed binding would be) through the allocation of the corners below.
         let triangles: Vec<[u32; 3]> = {
@@ -968,6 +994,14 @@ impl Mesh {
     /// The number of triangles (a quad counts two, a pentagon three).
     pub fn triangle_count(&self) -> usize {
         self.triangles.len()
+    }
+
+    /// The number of triangles rays are traced against: [`Mesh::triangle_count`] less
+    /// the exact copies (the same points in the same order, tag and texture
+    /// coordinates as an earlier triangle), which a ray could never report. Copies
+    /// are numbered after all the others.
+    pub fn traced_triangle_count(&self) -> usize {
+        self.bvh.primitive_count()
     }
 
     /// The number of faces, as added to the builder.
