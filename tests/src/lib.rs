@@ -1,6 +1,8 @@
 //! Helpers for the end-to-end tests: find the repository's files, render scenes at
 //! small sizes, and turn images into reviewable, stable snapshot text.
 
+pub mod fuzz;
+
 use rt_optics::{Film, ImageSettings, Renderer, ToneMap};
 use rt_scene::LoadedScene;
 use std::path::{Path, PathBuf};

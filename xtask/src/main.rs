@@ -52,6 +52,13 @@ Commands:
       triangle decides each ray where the two differ). With --baseline (another
       build of target/release/examples/embree_rays, e.g. copied from before a
       change) it is timed in the same runs too, with the ratio per case.
+  fuzz [--seconds N] [--target scene|obj|ply|args] [--seed S]
+      Run the fuzzing harness (tests/src/fuzz.rs: structured generation and mutation
+      of scene files, OBJ and PLY meshes and command lines) for N seconds per target
+      (default 60), in the optimised test profile, and print the cases tried per
+      target. Inputs that break a promise (a panic, an unbounded or raw error
+      report) are written to target/fuzz-failures/TARGET/; once fixed, keep them in
+      tests/fuzz-corpus/TARGET/, which every test run replays.
   bless
       Re-run the tests accepting every changed insta snapshot (INSTA_UPDATE=always),
       then list the snapshot files that changed, for review.
@@ -74,6 +81,7 @@ fn main() -> ExitCode {
         Some("bench-meshes") => bench_meshes(),
         Some("bench-embree") => bench_embree(&args[1..]),
         Some("gallery") => gallery(),
+        Some("fuzz") => fuzz(&args[1..]),
         Some("help" | "--help" | "-h") | None => {
             println!("{HELP}");
             Ok(())
@@ -94,6 +102,52 @@ fn root() -> PathBuf {
         .parent()
         .expect("xtask lives one folder below the root")
         .to_path_buf()
+}
+
+/// `cargo xtask fuzz`: the harness's test, for a time per target.
+fn fuzz(args: &[String]) -> Result<(), String> {
+    let mut seconds = "60".to_owned();
+    let mut target = None;
+    let mut seed = "17".to_owned();
+    let mut it = args.iter();
+    while let Some(arg) = it.next() {
+        let mut value = |what: &str| {
+            it.next()
+                .cloned()
+                .ok_or_else(|| format!("{what} needs a value"))
+        };
+        match arg.as_str() {
+            "--seconds" => seconds = value("--seconds")?,
+            "--target" => target = Some(value("--target")?),
+            "--seed" => seed = value("--seed")?,
+            other => return Err(format!("fuzz: unknown argument `{other}`")),
+        }
+    }
+    if seconds.parse::<u64>().is_err() {
+        return Err(format!("--seconds {seconds}: expected a whole number"));
+    }
+    if let Some(t) = &target {
+        if !["scene", "obj", "ply", "args"].contains(&t.as_str()) {
+            return Err(format!("--target {t}: expected scene, obj, ply or args"));
+        }
+    }
+    let mut cmd = cargo();
+    cmd.args([
+        "test",
+        "-p",
+        "tests",
+        "--test",
+        "fuzz",
+        "every_target_keeps_its_promises_on_generated_input",
+        "--",
+        "--nocapture",
+    ])
+    .env("RT_FUZZ_SECONDS", &seconds)
+    .env("RT_FUZZ_SEED", &seed);
+    if let Some(t) = target {
+        cmd.env("RT_FUZZ_TARGET", t);
+    }
+    status(&mut cmd)
 }
 
 fn cargo() -> Command {
