@@ -260,7 +260,7 @@ impl Scene {
     /// [`Scene::trace_in`] for a ray that starts at `from` (a secondary ray, which
     /// need not test the solid it leaves when it cannot meet it again). With
     /// `ORIGINAL`, the original program's recursion instead ([`crate::Compat::Original`]):
-    /// a tie sets `tie` and abandons the trace.
+    /// a tie sets `walk.tie` and abandons the trace.
     fn trace_from<const ORIGINAL: bool>(
         &self,
         ray: &Ray,
@@ -520,8 +520,9 @@ impl Scene {
     /// [`Scene::direct_light`], the same for both recursions. It is instantiated once
     /// for each (`ORIGINAL` is the recursion's) so that each has a single caller, which
     /// the optimiser inlines: with one function called from both, rt's own path lost
-    /// that inlining and 1-4% of its speed.
-    #[inline]
+    /// that inlining and 1-4% of its speed. (Always: once the recursion carried a
+    /// `Walk`, the optimiser stopped inlining it into `shade`, 4-5% of a matte scene.)
+    #[inline(always)]
     fn direct_light_for<const ORIGINAL: bool>(&self, hit: &Hit, scratch: &mut Vec<Hit>) -> Rgb {
         let mut sum = Rgb::ZERO;
         for light in &self.lights {
