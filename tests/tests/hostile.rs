@@ -418,3 +418,31 @@ fn a_million_copies_of_one_triangle_are_traced_as_one() {
         .expect("a hit");
     assert_eq!(mesh.triangle_face(hit.triangle), 0);
 }
+
+#[test]
+fn a_gzip_bomb_of_nuls_is_refused_from_its_first_mebibyte() {
+    use std::io::Write;
+    let mut enc = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::best());
+    let zeros = vec![0u8; 1 << 20];
+    for _ in 0..256 {
+        enc.write_all(&zeros).expect("compresses");
+    }
+    let bomb = enc.finish().expect("compresses"); // 256 MiB of NULs in about 250 KB
+    let start = std::time::Instant::now();
+    let err = rt_scene::parse_mesh(
+        &bomb,
+        "bomb.obj.gz",
+        None,
+        &rt_scene::ImportOptions::default(),
+    )
+    .expect_err("refused");
+    assert!(
+        err.one_line()
+            .starts_with("bomb.obj.gz:1:1: this line is longer than 1 MiB"),
+        "{}",
+        err.one_line()
+    );
+    let shown = report(err);
+    assert!(shown.len() < 2_000 && shown.contains('␀'), "{shown}");
+    assert!(start.elapsed().as_secs() < 10);
+}

@@ -520,9 +520,8 @@ impl Scene {
     /// [`Scene::direct_light`], the same for both recursions. It is instantiated once
     /// for each (`ORIGINAL` is the recursion's) so that each has a single caller, which
     /// the optimiser inlines: with one function called from both, rt's own path lost
-    /// that inlining and 1-4% of its speed. (Always: once the recursion carried a
-    /// `Walk`, the optimiser stopped inlining it into `shade`, 4-5% of a matte scene.)
-    #[inline(always)]
+    /// that inlining and 1-4% of its speed.
+    #[inline]
     fn direct_light_for<const ORIGINAL: bool>(&self, hit: &Hit, scratch: &mut Vec<Hit>) -> Rgb {
         let mut sum = Rgb::ZERO;
         for light in &self.lights {
