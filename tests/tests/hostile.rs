@@ -446,3 +446,49 @@ fn a_gzip_bomb_of_nuls_is_refused_from_its_first_mebibyte() {
     assert!(shown.len() < 2_000 && shown.contains('␀'), "{shown}");
     assert!(start.elapsed().as_secs() < 10);
 }
+
+/// A PNG file of only its signature, an `IHDR` chunk claiming `width` x `height` RGB
+/// pixels, an empty `IDAT` and an `IEND` chunk (PNG specification, sections 5.2-5.3 and 11.2.2): a
+/// reader that trusted the header would allocate for every claimed pixel.
+fn png_header_only(width: u32, height: u32) -> Vec<u8> {
+    let chunk = |kind: &[u8], data: &[u8]| {
+        let mut crc = flate2::Crc::new();
+        crc.update(kind);
+        crc.update(data);
+        let mut out = (data.len() as u32).to_be_bytes().to_vec();
+        out.extend_from_slice(kind);
+        out.extend_from_slice(data);
+        out.extend_from_slice(&crc.sum().to_be_bytes());
+        out
+    };
+    let mut ihdr = width.to_be_bytes().to_vec();
+    ihdr.extend_from_slice(&height.to_be_bytes());
+    ihdr.extend_from_slice(&[8, 2, 0, 0, 0]); // 8-bit RGB, no interlace
+    let mut png = b"\x89PNG\r\n\x1a\n".to_vec();
+    png.extend(chunk(b"IHDR", &ihdr));
+    // An empty zlib stream: readers look for the first data chunk before they answer.
+    png.extend(chunk(
+        b"IDAT",
+        &[0x78, 0x9c, 0x03, 0x00, 0x00, 0x00, 0x00, 0x01],
+    ));
+    png.extend(chunk(b"IEND", &[]));
+    png
+}
+
+#[test]
+fn a_texture_claiming_ten_billion_pixels_is_refused_by_its_header() {
+    let dir = folder("big-png");
+    std::fs::write(dir.join("huge.png"), png_header_only(100_000, 100_000)).expect("writes");
+    let src = "[materials.m]\ntexture = { kind = \"image\", file = \"huge.png\" }\n\
+               [[objects]]\nsphere = { radius = 1 }\nmaterial = \"m\"\n";
+    let name = dir.join("scene.toml").display().to_string();
+    let err = rt_scene::parse(src, &name).expect_err("refused");
+    assert_eq!(err.kind(), ErrorKind::Invalid, "{}", err.one_line());
+    assert!(
+        err.one_line()
+            .contains("is 100000 x 100000 pixels, larger than a texture may be"),
+        "{}",
+        err.one_line()
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

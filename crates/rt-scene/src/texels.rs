@@ -88,3 +88,27 @@ impl Images {
         Ok(texels)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_image_named_by_two_thousand_materials_is_decoded_once() {
+        let dir = tempfile::tempdir().expect("a temporary folder");
+        let path = dir.path().join("tile.png");
+        image::RgbImage::from_pixel(4, 2, image::Rgb([255, 128, 0]))
+            .save(&path)
+            .expect("writes a PNG");
+        let mut images = Images::default();
+        let first = images.get(&path, "tile.png").ok().expect("decodes");
+        // Gone from the disk, it is still there for every later material.
+        std::fs::remove_file(&path).expect("removes");
+        for _ in 0..2_000 {
+            let again = images.get(&path, "tile.png").ok().expect("from the cache");
+            assert!(again == first);
+        }
+        assert_eq!(images.decoded.len(), 1);
+        assert!(matches!(decode(&path, "tile.png"), Err(ImageError::Io(_))));
+    }
+}
