@@ -492,3 +492,36 @@ fn a_texture_claiming_ten_billion_pixels_is_refused_by_its_header() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn lights_and_animations_that_would_multiply_the_work_are_refused() {
+    let light = "[[lights]]\nkind = \"sphere\"\nposition = [0, 5, 0]\nradius = 1\nsamples = 4096\n";
+    let ball = "[[objects]]\nsphere = { radius = 1, center = [0, 0, -5] }\n";
+    let sixteen = light.repeat(16) + ball;
+    assert!(
+        parse(&sixteen).is_ok(),
+        "16 x 4,096 = 65,536 shadow rays are allowed"
+    );
+    let message = refused(&(light.repeat(17) + ball));
+    assert!(
+        message.contains("send 69632 shadow rays from every lit point"),
+        "{message}"
+    );
+    assert!(
+        message.starts_with("hostile.toml:81:1:"),
+        "the 17th light: {message}"
+    );
+    // 200 animated solids at frame 999,999: 2e8 steps.
+    let mut src = String::from("[animation]\nframes = 1000000\n");
+    for _ in 0..200 {
+        src.push_str("[[objects]]\nsphere = { radius = 1 }\nanimate = [{ rotate-y = 1 }]\n");
+    }
+    let err = rt_scene::parse_frame(&src, "hostile.toml", 999_999).expect_err("refused");
+    assert!(
+        err.one_line()
+            .contains("applies the scene's 200 animate steps 999999 times each: 199,999,800 steps"),
+        "{}",
+        err.one_line()
+    );
+    assert!(rt_scene::parse_frame(&src, "hostile.toml", 1_000).is_ok());
+}

@@ -148,6 +148,65 @@ pub(crate) fn check_frame(
     }
 }
 
+/// The most shadow rays the lights may send from one lit point (a sphere light sends
+/// one per sample, the others one).
+pub(crate) const MAX_SHADOW_RAYS: usize = 65_536;
+
+/// The most transform steps a frame's build may apply: frame `f` applies every
+/// `animate` step `f` times.
+pub(crate) const MAX_ANIMATION_STEPS: u64 = 100_000_000;
+
+/// Refuses lights that would send more than [`MAX_SHADOW_RAYS`] shadow rays from
+/// every lit point, at the light that passes the limit.
+fn check_shadow_rays(file: &SceneFile, lights: &[Light]) -> Result<()> {
+    let mut total = 0usize;
+    for (light, def) in lights.iter().zip(&file.lights) {
+        total += match light {
+            Light::Sphere { samples, .. } => (*samples).max(1) as usize,
+            _ => 1,
+        };
+        if total > MAX_SHADOW_RAYS {
+            return Err(BuildError::new(
+                def.span(),
+                format!(
+                    "the lights up to this one send {total} shadow rays from every lit point, more than the limit of {MAX_SHADOW_RAYS}"
+                ),
+                "one light too many",
+            )
+            .with_help("use fewer lights, or fewer `samples` on sphere lights"));
+        }
+    }
+    Ok(())
+}
+
+/// Refuses a frame whose build would apply more than [`MAX_ANIMATION_STEPS`] steps:
+/// frame `frame` applies each solid's `animate` steps `frame` times.
+fn check_animation_work(file: &SceneFile, frame: u32) -> Result<()> {
+    let nodes = file.solids.values().chain(&file.objects);
+    let steps: u64 = nodes
+        .clone()
+        .map(|n| n.get_ref().animate.len() as u64)
+        .sum();
+    let work = steps.saturating_mul(u64::from(frame));
+    if work <= MAX_ANIMATION_STEPS {
+        return Ok(());
+    }
+    let first = nodes
+        .flat_map(|n| n.get_ref().animate.first())
+        .next()
+        .map_or(0..0, Spanned::span);
+    Err(BuildError::new(
+        first,
+        format!(
+            "frame {frame} applies the scene's {steps} animate steps {frame} times each: {} steps, more than the limit of {}",
+            crate::text::grouped(work),
+            crate::text::grouped(MAX_ANIMATION_STEPS)
+        ),
+        "the first animate step",
+    )
+    .with_help("an animation this long needs fewer animated solids, or steps that reach the pose of a late frame directly"))
+}
+
 /// Builds the scene described by `file`.
 pub(crate) fn build(file: &SceneFile, context: &Context<'_>) -> Result<LoadedScene> {
     if let Some(version) = &file.version {
@@ -174,7 +233,9 @@ pub(crate) fn build(file: &SceneFile, context: &Context<'_>) -> Result<LoadedSce
     let limits = crate::graph::Limits::of(file.limits.as_ref())?;
     crate::graph::check(file, limits)?;
     let mut builder = Builder::new(file, context, limits)?;
+    check_animation_work(file, context.frame)?;
     let lights = file.lights.iter().map(light).collect::<Result<Vec<_>>>()?;
+    check_shadow_rays(file, &lights)?;
     // Every named solid is checked, whether or not an object uses it, so a mistake
     // never waits for the day the solid is first referenced.
     for (name, def) in &file.solids {
