@@ -525,3 +525,26 @@ fn lights_and_animations_that_would_multiply_the_work_are_refused() {
     );
     assert!(rt_scene::parse_frame(&src, "hostile.toml", 1_000).is_ok());
 }
+
+#[test]
+fn a_tree_deeper_than_a_walk_may_take_is_refused() {
+    // A thousand levels (the most `nesting` allows), each the difference of the one
+    // below and 1,023 others: 11 levels each once built, 11,000 in all.
+    let cut = vec!["\"x\""; 1023].join(", ");
+    let mut src = String::from(
+        "[limits]\nnesting = 1000\nprimitives = 2000000\n[solids.x]\nsphere = { radius = 0.1 }\n",
+    );
+    src.push_str(BALL);
+    for i in 1..1000 {
+        src.push_str(&format!(
+            "[solids.s{i}]\ndifference = [\"s{}\", {cut}]\n",
+            i - 1
+        ));
+    }
+    src.push_str("[[objects]]\nsolid = \"s999\"\n");
+    let message = refused(&src);
+    assert!(
+        message.contains("levels deep, more than the 10,000 a ray's walk may take"),
+        "{message}"
+    );
+}

@@ -32,6 +32,12 @@ pub(crate) const BAND_ROWS: u32 = 4;
 /// of the rows above and below it: 16 rows cost 18 rows of probes.
 pub(crate) const ADAPTIVE_BAND_ROWS: u32 = 16;
 
+/// The stack of each render thread: a ray's walk through set operations recurses
+/// once per level of the solid tree, and a scene's tree may be up to
+/// `rt_scene::MAX_TREE_DEPTH` levels deep. Only the pages a walk touches are ever
+/// mapped, so a deep stack costs nothing for the usual shallow scene.
+const RENDER_STACK: usize = 64 << 20;
+
 /// Renders the whole film with `threads` workers. A progress bar with ETA is drawn on
 /// stderr when `progress` is set. The result does not depend on `threads`: each pixel
 /// depends on its coordinates alone, and each band is written in place. Also returns
@@ -43,6 +49,7 @@ pub fn render_parallel(
 ) -> Result<(Film, u64), RenderError> {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
+        .stack_size(RENDER_STACK)
         .build()
         .map_err(RenderError::Pool)?;
     let image = renderer.image();

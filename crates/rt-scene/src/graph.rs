@@ -91,8 +91,39 @@ pub(crate) fn references(node: &NodeDef) -> impl Iterator<Item = &Spanned<String
 enum State {
     /// On the walk's path.
     Open,
-    /// Done: its primitive count and its nesting height (1 for a solid that names none).
-    Done { primitives: u64, height: usize },
+    /// Done: its primitive count, its nesting height (1 for a solid that names none)
+    /// and the depth of the tree it builds.
+    Done {
+        primitives: u64,
+        height: usize,
+        depth: usize,
+    },
+}
+
+/// The deepest solid tree a scene may build: a ray's walk through set operations
+/// recurses once per level (the render threads' stacks are sized for it, see
+/// `rt-cli`). Not raisable; `[limits] nesting` at its ceiling with unions of 64
+/// operands at every level builds 6,000 levels.
+pub const MAX_TREE_DEPTH: usize = 10_000;
+
+/// The levels a node adds to the tree above its references: its own node (a set
+/// operation of `k` operands as a balanced tree of `ceil(log2 k)` levels, a
+/// difference one more for its cut), a complement, and one for its transform.
+fn own_levels(node: &NodeDef) -> usize {
+    let log2 = |k: usize| k.max(1).next_power_of_two().trailing_zeros() as usize;
+    let count = |l: &Option<Spanned<Vec<Spanned<String>>>>| l.as_ref().map(|l| l.get_ref().len());
+    let set = if let Some(k) = count(&node.union).or(count(&node.intersection)) {
+        log2(k)
+    } else if let Some(k) = count(&node.difference) {
+        1 + log2(k.saturating_sub(1))
+    } else if node.group.is_some() || node.complement.is_some() {
+        1
+    } else if node.solid.is_some() {
+        0
+    } else {
+        2 // a primitive or a mesh, perhaps placed at its centre
+    };
+    set + usize::from(!node.transform.is_empty() || !node.animate.is_empty())
 }
 
 /// Checks the graph of `file`'s named solids and objects against `limits`: no cycle,
@@ -119,7 +150,11 @@ pub(crate) fn check(file: &SceneFile, limits: Limits) -> Result<(), BuildError> 
     let mut total = 0u64;
     for object in &file.objects {
         // The walk above kept every chain of names within the nesting limit.
-        total = total.saturating_add(sum(object.get_ref(), &state).0);
+        let (primitives, _, depth) = sum(object.get_ref(), &state);
+        if depth > MAX_TREE_DEPTH {
+            return Err(too_deep_tree(object.span(), "this object", depth));
+        }
+        total = total.saturating_add(primitives);
         if total > limits.primitives {
             return Err(too_many(
                 object.span(),
@@ -132,21 +167,26 @@ pub(crate) fn check(file: &SceneFile, limits: Limits) -> Result<(), BuildError> 
     Ok(())
 }
 
-/// The primitive count and nesting height of a node's references, all done.
-fn sum(node: &NodeDef, state: &HashMap<&str, State>) -> (u64, usize) {
+/// The primitive count, the nesting height of its references and the tree depth of
+/// a node whose references are all done.
+fn sum(node: &NodeDef, state: &HashMap<&str, State>) -> (u64, usize, usize) {
+    let own = own_levels(node);
     let mut refs = references(node).peekable();
     if refs.peek().is_none() {
-        return (1, 0); // a primitive or a mesh
+        return (1, 0, own); // a primitive or a mesh
     }
-    refs.fold((0, 0), |(n, h), name| {
+    let (n, h, d) = refs.fold((0u64, 0, 0), |(n, h, d), name| {
         match state.get(name.get_ref().as_str()) {
-            Some(State::Done { primitives, height }) => {
-                (n.saturating_add(*primitives), h.max(*height))
-            }
+            Some(State::Done {
+                primitives,
+                height,
+                depth,
+            }) => (n.saturating_add(*primitives), h.max(*height), d.max(*depth)),
             // Unknown (the build reports it) or still open (a cycle, reported first).
-            _ => (n, h),
+            _ => (n, h, d),
         }
-    })
+    });
+    (n, h, d + own)
 }
 
 /// The references of a named solid on the walk's path still to visit.
@@ -203,17 +243,22 @@ fn walk<'a>(
             }
             None => {
                 let (_, def) = index[name];
-                let (primitives, height) = sum(def.get_ref(), state);
+                let (primitives, height, depth) = sum(def.get_ref(), state);
                 state.insert(
                     name,
                     State::Done {
                         primitives,
                         height: height + 1,
+                        depth,
                     },
                 );
                 let (spanned, _) = index[name];
                 if height >= limits.nesting && exceeded.is_none() {
                     *exceeded = Some(too_deep(spanned.span(), limits));
+                }
+                if depth > MAX_TREE_DEPTH && exceeded.is_none() {
+                    let what = format!("solid `{}`", shown(name));
+                    *exceeded = Some(too_deep_tree(spanned.span(), &what, depth));
                 }
                 if primitives > limits.primitives && exceeded.is_none() {
                     let what = format!("solid `{}`", shown(name));
@@ -260,6 +305,21 @@ fn too_deep(span: std::ops::Range<usize>, limits: Limits) -> BuildError {
         "flatten the chain of names, or raise the limit: [limits] nesting = N, at most {}",
         grouped(MAX_NESTING as u64)
     ))
+}
+
+fn too_deep_tree(span: std::ops::Range<usize>, what: &str, depth: usize) -> BuildError {
+    BuildError::new(
+        span,
+        format!(
+            "{what} builds a tree {depth} levels deep, more than the {} a ray's walk may take",
+            grouped(MAX_TREE_DEPTH as u64)
+        ),
+        "too deep once built",
+    )
+    .with_help(
+        "each named solid adds its own levels (a set operation of k solids adds log2 k); \
+         flatten the chain of names",
+    )
 }
 
 fn too_many(span: std::ops::Range<usize>, what: &str, count: u64, limits: Limits) -> BuildError {

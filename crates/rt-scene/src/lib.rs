@@ -17,6 +17,7 @@ mod error;
 mod files;
 mod format;
 mod graph;
+pub use graph::MAX_TREE_DEPTH;
 mod import;
 mod texels;
 mod text;
