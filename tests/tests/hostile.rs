@@ -548,3 +548,23 @@ fn a_tree_deeper_than_a_walk_may_take_is_refused() {
         "{message}"
     );
 }
+
+#[test]
+fn a_thousand_levels_of_overlapping_unions_render_in_linear_time() {
+    // Each level the union of the one below and 63 copies of a small ball: rays that
+    // meet no crossing of an operand ask whether they are inside it, which visited
+    // the whole chain below at every level (minutes at 32 x 24) until operands are
+    // asked only where their box holds the point.
+    let ops = vec!["\"x\""; 63].join(", ");
+    let mut src = String::from(
+        "[limits]\nnesting = 1000\n[solids.x]\nsphere = { radius = 0.01, center = [0, 3, -5] }\n",
+    );
+    src.push_str(BALL);
+    for i in 1..1000 {
+        src.push_str(&format!("[solids.s{i}]\nunion = [{ops}, \"s{}\"]\n", i - 1));
+    }
+    src.push_str("[[objects]]\nsolid = \"s999\"\n");
+    let loaded = parse(&src).unwrap_or_else(|e| panic!("{}", e.one_line()));
+    let film = render(&loaded, 8, 6, 1);
+    assert_eq!(film.width(), 8);
+}

@@ -136,10 +136,21 @@ impl Csg {
         self.bounds
     }
 
-    /// True if `point` is in the result.
+    /// True if `point` is in the result. An operand's padded box holds every point
+    /// the operand contains, so one whose box does not hold the point is not asked,
+    /// and the second is not asked once the first decides: a ray's walk asks this of
+    /// operands it meets no crossing of, and a chain of a thousand set operations
+    /// otherwise answered by visiting every node below, at every level.
     pub fn contains(&self, point: rt_math::DVec3) -> bool {
-        self.op
-            .apply(self.a.contains(point), self.b.contains(point))
+        let in_a = self.a_box.contains(point) && self.a.contains(point);
+        match (self.op, in_a) {
+            (SetOp::Union, true) => true,
+            (SetOp::Intersection | SetOp::Difference, false) => false,
+            (op, in_a) => {
+                let in_b = self.b_box.contains(point) && self.b.contains(point);
+                op.apply(in_a, in_b)
+            }
+        }
     }
 
     /// Appends the result's crossings with `t_min < t < t_max`, nearest first. Uses
