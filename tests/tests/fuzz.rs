@@ -5,8 +5,9 @@
 use std::time::{Duration, Instant};
 use tests::fuzz::{self, Target};
 
-/// Cases per target in a plain test run (about 3 s in all).
-const CASES: usize = 20_000;
+/// Cases per target in a plain test run: the four targets side by side take about
+/// 20 s on this project's two cores (scenes the longest).
+const CASES: usize = 200_000;
 
 fn seconds() -> Option<u64> {
     std::env::var("RT_FUZZ_SECONDS").ok()?.parse().ok()
@@ -19,25 +20,36 @@ fn every_target_keeps_its_promises_on_generated_input() {
         .and_then(|s| s.parse().ok())
         .unwrap_or(17);
     let only = std::env::var("RT_FUZZ_TARGET").ok();
+    // The targets side by side, one thread each (each campaign is deterministic).
+    let results: Vec<(Target, fuzz::Stats, f64)> = std::thread::scope(|s| {
+        let runs: Vec<_> = Target::ALL
+            .into_iter()
+            .filter(|t| only.as_deref().is_none_or(|o| o == t.name()))
+            .map(|target| {
+                s.spawn(move || {
+                    let (cases, deadline) = match seconds() {
+                        Some(s) => (usize::MAX, Some(Instant::now() + Duration::from_secs(s))),
+                        None => (CASES, None),
+                    };
+                    let start = Instant::now();
+                    let stats = fuzz::campaign(target, seed, cases, deadline);
+                    (target, stats, start.elapsed().as_secs_f64())
+                })
+            })
+            .collect();
+        runs.into_iter()
+            .map(|r| r.join().expect("a campaign thread"))
+            .collect()
+    });
     let mut report = Vec::new();
     let mut failures = Vec::new();
-    for target in Target::ALL {
-        if only.as_deref().is_some_and(|o| o != target.name()) {
-            continue;
-        }
-        let (cases, deadline) = match seconds() {
-            Some(s) => (usize::MAX, Some(Instant::now() + Duration::from_secs(s))),
-            None => (CASES, None),
-        };
-        let start = Instant::now();
-        let stats = fuzz::campaign(target, seed, cases, deadline);
+    for (target, stats, seconds) in results {
         report.push(format!(
-            "fuzz {}: {} cases ({} refused, {} accepted) in {:.1} s, {} failures",
+            "fuzz {}: {} cases ({} refused, {} accepted) in {seconds:.1} s, {} failures",
             target.name(),
             stats.cases,
             stats.refused,
             stats.accepted,
-            start.elapsed().as_secs_f64(),
             stats.failures.len()
         ));
         // Both outcomes occur: the generator is neither always fatal nor harmless.
