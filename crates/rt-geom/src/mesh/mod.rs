@@ -396,10 +396,14 @@ impl Mesh {
         // as it is.) A mesh with copies, which is rare, is built again without them.
         let ((closed, copies), (bvh, order)) = rayon::join(
             || {
-                (
-                    is_closed(&triangles, points.len()),
-                    copies::unique_triangles(&triangles, same),
-                )
+                // A closed mesh uses each directed edge once, so it has no copies.
+                let closed = is_closed(&triangles, points.len());
+                let copies = if closed {
+                    None
+                } else {
+                    copies::unique_triangles(&triangles, same)
+                };
+                (closed, copies)
             },
             || Bvh::build(triangles.len(), box_of, kind),
         );
