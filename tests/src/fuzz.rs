@@ -1,6 +1,6 @@
 //! A fuzzing harness on stable Rust: structured generation and mutation at volume
-//! for the four readers of outside input (scene files, OBJ and PLY meshes, the
-//! command line). Each case is generated from a seed, run, and checked:
+//! for the readers of outside input (scene files, OBJ and PLY meshes, texture
+//! images, the command line). Each case is generated from a seed, run, and checked:
 //!
 //! - nothing panics (the harness catches it and keeps the input);
 //! - an error has a one-line form, and its full report renders, is at most
@@ -32,11 +32,20 @@ pub enum Target {
     Ply,
     /// The command line's parser.
     Args,
+    /// Texture images (PNG and JPEG, whole, damaged or with lying headers), read
+    /// through a scene that names them.
+    Image,
 }
 
 impl Target {
     /// Every target.
-    pub const ALL: [Target; 4] = [Target::Scene, Target::Obj, Target::Ply, Target::Args];
+    pub const ALL: [Target; 5] = [
+        Target::Scene,
+        Target::Obj,
+        Target::Ply,
+        Target::Args,
+        Target::Image,
+    ];
 
     /// Its name, as folders and `cargo xtask fuzz --target` say it.
     pub fn name(self) -> &'static str {
@@ -45,6 +54,7 @@ impl Target {
             Target::Obj => "obj",
             Target::Ply => "ply",
             Target::Args => "args",
+            Target::Image => "image",
         }
     }
 
@@ -663,6 +673,43 @@ pub fn args(rng: &mut Rng) -> Vec<u8> {
     words.join("\n").into_bytes()
 }
 
+/// An image file: a small PNG or JPEG made by the `image` crate, then perhaps damaged
+/// (a byte flipped, cut short) or given a header that claims a huge size.
+pub fn image_file(rng: &mut Rng) -> Vec<u8> {
+    let (w, h) = (1 + rng.below(8) as u32, 1 + rng.below(8) as u32);
+    let img = image::RgbImage::from_fn(w, h, |x, y| image::Rgb([x as u8 * 30, y as u8 * 30, 128]));
+    let format = if rng.one_in(3) {
+        image::ImageFormat::Jpeg
+    } else {
+        image::ImageFormat::Png
+    };
+    let mut bytes = Vec::new();
+    img.write_to(&mut std::io::Cursor::new(&mut bytes), format)
+        .expect("encodes to memory");
+    if rng.sane && rng.one_in(2) {
+        return bytes;
+    }
+    match rng.below(4) {
+        0 if format == image::ImageFormat::Png && bytes.len() > 24 => {
+            // The IHDR's width and height (bytes 16-23), now huge or zero (the
+            // chunk's CRC no longer matches either).
+            let side: u32 = *rng.pick(&[&0u32, &65_536, &100_000, &u32::MAX]);
+            bytes[16..20].copy_from_slice(&side.to_be_bytes());
+        }
+        1 => {
+            let keep = rng.below(bytes.len());
+            bytes.truncate(keep);
+        }
+        _ => {
+            for _ in 0..1 + rng.below(4) {
+                let at = rng.below(bytes.len());
+                bytes[at] = rng.below(256) as u8;
+            }
+        }
+    }
+    bytes
+}
+
 /// A fresh input for `target`: a sane one (values in range, perhaps damaged a
 /// little) or a hostile one, as likely.
 pub fn generate(target: Target, rng: &mut Rng) -> Vec<u8> {
@@ -672,6 +719,7 @@ pub fn generate(target: Target, rng: &mut Rng) -> Vec<u8> {
         Target::Obj => obj(rng),
         Target::Ply => ply(rng),
         Target::Args => args(rng),
+        Target::Image => image_file(rng),
     }
 }
 
@@ -746,6 +794,32 @@ pub fn run_one(target: Target, input: &[u8]) -> Outcome {
                 }
             }
         }
+        Target::Image => {
+            // Written to a file of this thread's own, then named by a scene's texture.
+            let dir = image_folder();
+            std::fs::create_dir_all(&dir).expect("a temporary folder");
+            let png = input.starts_with(b"\x89PNG");
+            let file = if png { "texture.png" } else { "texture.jpg" };
+            std::fs::write(dir.join(file), input).expect("writes the image");
+            let src = format!(
+                "[materials.m]\ntexture = {{ kind = \"image\", file = \"{file}\" }}\n\
+                 [[objects]]\nsphere = {{ radius = 1, center = [0, 0, -3] }}\nmaterial = \"m\"\n\
+                 [[lights]]\nposition = [0, 5, 0]\n"
+            );
+            let name = dir.join("scene.toml").display().to_string();
+            match rt_scene::parse(&src, &name) {
+                Err(err) => {
+                    check_report(&scene_report(&err), &err.one_line());
+                    Outcome::Refused
+                }
+                Ok(loaded) => {
+                    let image = rt_optics::ImageSettings::new(3, 2, 1);
+                    let film = rt_optics::Renderer::new(&loaded.scene, image).render();
+                    assert_eq!((film.width(), film.height()), (3, 2));
+                    Outcome::Accepted
+                }
+            }
+        }
         Target::Args => {
             let text = String::from_utf8_lossy(input);
             let words: Vec<&str> = if text.is_empty() {
@@ -764,6 +838,19 @@ pub fn run_one(target: Target, input: &[u8]) -> Outcome {
             }
         }
     }
+}
+
+/// The folder the image target writes its files to: this process's and thread's
+/// own, removed when a campaign ends.
+fn image_folder() -> PathBuf {
+    let thread = format!("{:?}", std::thread::current().id());
+    let thread: String = thread.chars().filter(char::is_ascii_digit).collect();
+    std::env::temp_dir().join(format!("rt-fuzz-image-{}-{thread}", std::process::id()))
+}
+
+/// Removes the files the image target wrote on this thread.
+pub fn clean_up() {
+    let _ = std::fs::remove_dir_all(image_folder());
 }
 
 /// The figures of a campaign.
@@ -804,6 +891,9 @@ pub fn campaign(target: Target, seed: u64, cases: usize, deadline: Option<Instan
                 .failures
                 .push(keep_failure(target, seed, case, &input)),
         }
+    }
+    if target == Target::Image {
+        clean_up();
     }
     stats
 }

@@ -5,9 +5,13 @@
 use std::time::{Duration, Instant};
 use tests::fuzz::{self, Target};
 
-/// Cases per target in a plain test run: the four targets side by side take about
-/// 20 s on this project's two cores (scenes the longest).
+/// Cases per target in a plain test run: the targets side by side take about 20 s on
+/// this project's two cores (scenes the longest).
 const CASES: usize = 200_000;
+
+/// Cases of the image target, each a file written and read (slower, and the image
+/// decoders are not ours).
+const IMAGE_CASES: usize = 5_000;
 
 fn seconds() -> Option<u64> {
     std::env::var("RT_FUZZ_SECONDS").ok()?.parse().ok()
@@ -27,9 +31,14 @@ fn every_target_keeps_its_promises_on_generated_input() {
             .filter(|t| only.as_deref().is_none_or(|o| o == t.name()))
             .map(|target| {
                 s.spawn(move || {
+                    let cases = if target == Target::Image {
+                        IMAGE_CASES
+                    } else {
+                        CASES
+                    };
                     let (cases, deadline) = match seconds() {
                         Some(s) => (usize::MAX, Some(Instant::now() + Duration::from_secs(s))),
-                        None => (CASES, None),
+                        None => (cases, None),
                     };
                     let start = Instant::now();
                     let stats = fuzz::campaign(target, seed, cases, deadline);
@@ -76,4 +85,5 @@ fn the_kept_corpus_still_passes() {
             assert!(outcome.is_ok(), "{} broke a promise again", path.display());
         }
     }
+    fuzz::clean_up();
 }

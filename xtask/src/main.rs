@@ -52,9 +52,9 @@ Commands:
       triangle decides each ray where the two differ). With --baseline (another
       build of target/release/examples/embree_rays, e.g. copied from before a
       change) it is timed in the same runs too, with the ratio per case.
-  fuzz [--seconds N] [--target scene|obj|ply|args] [--seed S]
+  fuzz [--seconds N] [--target scene|obj|ply|args|image] [--seed S]
       Run the fuzzing harness (tests/src/fuzz.rs: structured generation and mutation
-      of scene files, OBJ and PLY meshes and command lines) for N seconds per target
+      of scene files, OBJ and PLY meshes, texture images and command lines) for N seconds per target
       (default 60), in the optimised test profile, and print the cases tried per
       target. Inputs that break a promise (a panic, an unbounded or raw error
       report) are written to target/fuzz-failures/TARGET/; once fixed, keep them in
@@ -127,8 +127,10 @@ fn fuzz(args: &[String]) -> Result<(), String> {
         return Err(format!("--seconds {seconds}: expected a whole number"));
     }
     if let Some(t) = &target {
-        if !["scene", "obj", "ply", "args"].contains(&t.as_str()) {
-            return Err(format!("--target {t}: expected scene, obj, ply or args"));
+        if !["scene", "obj", "ply", "args", "image"].contains(&t.as_str()) {
+            return Err(format!(
+                "--target {t}: expected scene, obj, ply, args or image"
+            ));
         }
     }
     let mut cmd = cargo();
