@@ -14,7 +14,7 @@ mod stats;
 
 pub use args::{Cli, Command, CompatArg, FrameRange, RenderArgs, ToneMapArg};
 pub use output::{OutputFormat, PngCompression, write_image};
-pub use parallel::{RenderError, render_parallel};
+pub use parallel::{MAX_FILM_PIXELS, RenderError, render_parallel};
 
 use miette::Report;
 use rt_optics::{Compat, ImageSettings, Renderer, ToneMap};

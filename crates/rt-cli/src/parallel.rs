@@ -5,9 +5,25 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
 use rt_optics::{Film, Renderer, TileReport};
 
+/// The most pixels one render holds: 16,384 x 16,384, a film of 3 GiB (12 bytes a
+/// pixel). A larger film could be reserved under the system's overcommit and then
+/// fail as the render fills it, by an out-of-memory kill rather than an error.
+pub const MAX_FILM_PIXELS: u64 = 1 << 28;
+
 /// Why a render could not run.
 #[derive(Debug, thiserror::Error)]
 pub enum RenderError {
+    /// The image has more pixels than [`MAX_FILM_PIXELS`].
+    #[error(
+        "a {width}x{height} image has {} pixels, more than the {MAX_FILM_PIXELS} (16384 x 16384) one render may hold",
+        u64::from(*width) * u64::from(*height)
+    )]
+    TooManyPixels {
+        /// Width in pixels.
+        width: u32,
+        /// Height in pixels.
+        height: u32,
+    },
     /// The worker threads could not be started.
     #[error("cannot start the render's threads: {0}")]
     Pool(rayon::ThreadPoolBuildError),
@@ -47,12 +63,18 @@ pub fn render_parallel(
     threads: usize,
     progress: bool,
 ) -> Result<(Film, u64), RenderError> {
+    let image = renderer.image();
+    if u64::from(image.width) * u64::from(image.height) > MAX_FILM_PIXELS {
+        return Err(RenderError::TooManyPixels {
+            width: image.width,
+            height: image.height,
+        });
+    }
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .stack_size(RENDER_STACK)
         .build()
         .map_err(RenderError::Pool)?;
-    let image = renderer.image();
     let mut film = renderer.try_film().map_err(|_| RenderError::TooLarge {
         width: image.width,
         height: image.height,

@@ -491,3 +491,20 @@ fn resume_renders_again_a_frame_of_another_size() {
     assert!(!stderr(&out).contains("skipped"), "{}", stderr(&out));
     assert_eq!(image::image_dimensions(&frame).unwrap(), (10, 6));
 }
+
+#[test]
+fn an_image_of_more_than_16384_squared_pixels_is_refused_before_its_film_exists() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = render(
+        "scenes/sphere.toml",
+        &dir.path().join("big.png"),
+        &["--width", "30000", "--height", "30000"],
+    );
+    assert_eq!(out.status.code(), Some(4));
+    assert!(
+        stderr(&out).contains("more than the 268435456 (16384 x 16384) one render may hold"),
+        "{}",
+        stderr(&out)
+    );
+    assert!(listing(dir.path()).is_empty());
+}
