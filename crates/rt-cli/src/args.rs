@@ -9,8 +9,10 @@ Exit codes:
   0  success
   2  usage error (bad arguments, unknown output format, a frame the scene does not have)
   3  invalid scene file (the message names file, line and column)
-  4  a file could not be read or written, or the render failed (e.g. an image too
-     large for the memory)";
+  4  a file could not be read or written, or the render failed (e.g. an image of
+     more than 16384 x 16384 pixels)
+  130, 143  interrupted by SIGINT or SIGTERM (the image being written is removed)
+Every limit a scene or a file can reach is listed in docs/limits.md.";
 
 /// Renders Whitted-style ray-traced images from scene files.
 #[derive(Debug, Parser)]
