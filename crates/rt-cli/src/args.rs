@@ -32,19 +32,184 @@ pub enum Command {
     /// Check a scene file without rendering it.
     #[command(after_help = EXIT_CODES)]
     Check {
-        /// The scene file (TOML).
+        /// The scene file (TOML); `-` reads it from standard input.
         scene: PathBuf,
     },
+    /// Merge EXR parts rendered with --tile or --region (in any order, on any
+    /// machines) into the whole image: the same bytes as rendering it in one go.
+    #[command(after_help = MERGE_EXIT_CODES)]
+    Merge(MergeArgs),
+}
+
+const MERGE_EXIT_CODES: &str = "\
+Exit codes:
+  0  success
+  2  usage error
+  3  the parts do not make one image: of different images or settings, a tile
+     missing or given twice, parts that overlap or leave pixels uncovered
+  4  a part cannot be read (missing, not an EXR written by rt, truncated), or the
+     output cannot be written
+Nothing is written unless the merge succeeds.";
+
+/// Arguments of `rt merge`.
+#[derive(Debug, Args)]
+pub struct MergeArgs {
+    /// The parts: EXR files written by `rt render --tile` or `--region` (or whole
+    /// EXR renders), in any order.
+    #[arg(required = true)]
+    pub parts: Vec<PathBuf>,
+    /// The image to write (.png or .exr; `-` for standard output with --format).
+    #[arg(short, long)]
+    pub output: PathBuf,
+    /// The output format, where the name does not say it (needed with `-o -`).
+    #[arg(long, value_enum)]
+    pub format: Option<FormatArg>,
+    /// Tone mapping for PNG output (default: the one the parts were rendered with).
+    #[arg(long, value_enum)]
+    pub tonemap: Option<ToneMapArg>,
+    /// Exposure in stops for `srgb` (default: the parts').
+    #[arg(long, allow_negative_numbers = true, value_parser = parse_exposure)]
+    pub exposure: Option<f64>,
+    /// How hard to compress PNG output; the pixels are the same.
+    #[arg(long, value_enum, default_value_t)]
+    pub png_compression: crate::PngCompression,
+    /// Threads for compressing the output (default: all available cores).
+    #[arg(long, allow_negative_numbers = true, value_parser = parse_threads)]
+    pub threads: Option<NonZero<usize>>,
+    /// Print nothing but errors.
+    #[arg(short, long)]
+    pub quiet: bool,
+}
+
+/// Image formats selectable on the command line.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum FormatArg {
+    /// 8-bit tone-mapped PNG.
+    Png,
+    /// Linear f32 OpenEXR.
+    Exr,
+}
+
+/// Passes (extra EXR layers) selectable with `--passes`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, ValueEnum)]
+pub enum PassArg {
+    /// First-hit albedo: channels `albedo.R`, `albedo.G`, `albedo.B`.
+    Albedo,
+    /// First-hit shading normal in world space: `N.X`, `N.Y`, `N.Z`.
+    Normal,
+    /// Camera distance to the first hit: `Z` (+inf where nothing is hit).
+    Depth,
+    /// 1 + the number of the solid hit first, 0 for none: `id` (32-bit unsigned).
+    Id,
+}
+
+/// A task index and a task count, `K/N`: K from 0 to N - 1, or `auto` for the index
+/// a farm gives the task in its environment (see `crate::farm`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct TaskSplit {
+    /// The index, `None` for `auto`.
+    pub index: Option<u32>,
+    /// The number of tasks, at least 1.
+    pub count: u32,
+}
+
+/// The most tiles an image or chunks a frame range may be cut into.
+pub const MAX_TASKS: u32 = 65_536;
+
+/// `K/N` or `auto/N`.
+fn parse_split(text: &str) -> Result<TaskSplit, String> {
+    let Some((k, n)) = text.split_once('/') else {
+        return Err(format!(
+            "expected K/N (task K of N, K from 0) or auto/N, not `{text}`"
+        ));
+    };
+    let count = match n.trim().parse::<u32>() {
+        Ok(n) if (1..=MAX_TASKS).contains(&n) => n,
+        _ => {
+            return Err(format!(
+                "expected a task count N from 1 to {MAX_TASKS} after the `/`, not `{n}`"
+            ));
+        }
+    };
+    let index = if k.trim() == "auto" {
+        None
+    } else {
+        match k.trim().parse::<u32>() {
+            Ok(k) if k < count => Some(k),
+            Ok(k) => {
+                return Err(format!(
+                    "task {k} of {count} does not exist: tasks are numbered 0 to {}",
+                    count - 1
+                ));
+            }
+            Err(_) => {
+                return Err(format!(
+                    "expected a task index (a whole number from 0) or `auto` before the `/`, not `{k}`"
+                ));
+            }
+        }
+    };
+    Ok(TaskSplit { index, count })
+}
+
+/// A rectangle of pixels `X0,Y0,X1,Y1`: columns X0 to X1 - 1, rows Y0 to Y1 - 1.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Region {
+    /// Left column.
+    pub x0: u32,
+    /// Top row.
+    pub y0: u32,
+    /// One past the right column.
+    pub x1: u32,
+    /// One past the bottom row.
+    pub y1: u32,
+}
+
+/// `X0,Y0,X1,Y1`.
+fn parse_region(text: &str) -> Result<Region, String> {
+    let numbers: Vec<_> = text.split(',').map(|s| s.trim().parse::<u32>()).collect();
+    match numbers[..] {
+        [Ok(x0), Ok(y0), Ok(x1), Ok(y1)] if x0 < x1 && y0 < y1 => Ok(Region { x0, y0, x1, y1 }),
+        [Ok(_), Ok(_), Ok(_), Ok(_)] => Err(format!(
+            "the region `{text}` is empty: it needs X0 < X1 and Y0 < Y1"
+        )),
+        _ => Err(format!(
+            "expected a region X0,Y0,X1,Y1 in pixels (four whole numbers, the corner past the last pixel last), not `{text}`"
+        )),
+    }
 }
 
 /// Arguments of `rt render`.
 #[derive(Debug, Args)]
 pub struct RenderArgs {
-    /// The scene file (TOML).
+    /// The scene file (TOML); `-` reads it from standard input (the files it names
+    /// are then found from the current folder).
     pub scene: PathBuf,
-    /// The image to write; its extension (.png or .exr) picks the format.
+    /// The image to write; its extension (.png or .exr) picks the format. `-` writes
+    /// it to standard output (with --format).
     #[arg(short, long)]
     pub output: PathBuf,
+    /// The output format, where the name does not say it (needed with `-o -`).
+    #[arg(long, value_enum)]
+    pub format: Option<FormatArg>,
+    /// Render tile K of N of the image (rows cut into N bands as even as can be),
+    /// as a linear EXR part with its data window in the whole image, for `rt merge`.
+    /// K may be `auto`: the task index a farm sets (RT_TASK_INDEX,
+    /// SLURM_ARRAY_TASK_ID, JOB_COMPLETION_INDEX, or PARALLEL_SEQ - 1, the first
+    /// set). A run of `#` in the output name becomes the tile number.
+    #[arg(long, value_name = "K/N", value_parser = parse_split, conflicts_with_all = ["region", "frames"])]
+    pub tile: Option<TaskSplit>,
+    /// Render only the pixels X0..X1-1 by Y0..Y1-1: as an EXR part for `rt merge`,
+    /// or a PNG crop (with the `srgb` tone map, which maps each pixel alone).
+    #[arg(long, value_name = "X0,Y0,X1,Y1", value_parser = parse_region, conflicts_with = "frames")]
+    pub region: Option<Region>,
+    /// With --frames: render chunk K of N of the range's frames (N runs of frames
+    /// as even as can be, in order). K may be `auto`, as for --tile.
+    #[arg(long, value_name = "K/N", value_parser = parse_split, requires = "frames")]
+    pub chunk: Option<TaskSplit>,
+    /// Extra EXR layers: any of albedo, normal, depth, id, separated by commas.
+    #[arg(long, value_enum, value_delimiter = ',')]
+    pub passes: Vec<PassArg>,
     /// Image width in pixels (default: the scene's).
     #[arg(long, allow_negative_numbers = true, value_parser = clap::value_parser!(u32).range(1..=65536))]
     pub width: Option<u32>,
@@ -178,6 +343,43 @@ mod tests {
         }
         let all = parse_frames("0-4294967295:4294967295").unwrap();
         assert_eq!(all.final_frame(), u32::MAX);
+    }
+
+    #[test]
+    fn task_splits() {
+        assert_eq!(
+            parse_split("3/16"),
+            Ok(TaskSplit {
+                index: Some(3),
+                count: 16
+            })
+        );
+        assert_eq!(
+            parse_split("auto/4"),
+            Ok(TaskSplit {
+                index: None,
+                count: 4
+            })
+        );
+        for bad in ["16/16", "0/0", "1", "a/2", "1/65537", "-1/4", "2/x"] {
+            assert!(parse_split(bad).is_err(), "{bad}");
+        }
+    }
+
+    #[test]
+    fn regions() {
+        assert_eq!(
+            parse_region("1, 2,30,40"),
+            Ok(Region {
+                x0: 1,
+                y0: 2,
+                x1: 30,
+                y1: 40
+            })
+        );
+        for bad in ["1,2,1,3", "0,0,5", "0,0,5,5,5", "a,0,1,1", "4,4,2,2"] {
+            assert!(parse_region(bad).is_err(), "{bad}");
+        }
     }
 
     #[test]

@@ -7,18 +7,26 @@
 #![forbid(unsafe_code)]
 
 mod args;
+mod exr;
+mod farm;
 mod interrupt;
+mod merge;
 mod output;
 mod parallel;
 mod png;
 mod stats;
 
-pub use args::{Cli, Command, CompatArg, FrameRange, RenderArgs, ToneMapArg};
+pub use args::{
+    Cli, Command, CompatArg, FormatArg, FrameRange, MAX_TASKS, MergeArgs, PassArg, Region,
+    RenderArgs, TaskSplit, ToneMapArg,
+};
+pub use merge::MAX_PARTS;
 pub use output::{OutputFormat, PngCompression, png_bytes, write_image};
 pub use parallel::{MAX_FILM_PIXELS, RenderError, render_parallel};
 
 use miette::Report;
-use rt_optics::{Compat, ImageSettings, Renderer, ToneMap};
+use output::{Destination, Encoded};
+use rt_optics::{Compat, ImageSettings, Renderer, Tile, ToneMap};
 use rt_scene::{ErrorKind, LoadedScene};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -35,104 +43,346 @@ pub const EXIT_USAGE: u8 = 2;
 /// Runs a parsed command line and returns the process exit code.
 pub fn run(cli: Cli) -> ExitCode {
     interrupt::install();
-    match cli.command {
+    let result = match cli.command {
         Command::Render(args) => render(&args),
-        Command::Check { scene } => match rt_scene::load(&scene) {
-            Ok(_) => {
-                eprintln!("{}: ok", scene.display());
-                ExitCode::SUCCESS
-            }
-            Err(err) => scene_error(err),
-        },
+        Command::Check { scene } => check(&scene),
+        Command::Merge(args) => merge::run(&args),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(code) => code,
     }
 }
 
-fn render(args: &RenderArgs) -> ExitCode {
-    let format = match OutputFormat::from_path(&args.output) {
-        Some(f) => f,
-        None => {
-            eprintln!(
-                "error: cannot tell the image format of `{}`: the output must end in .png or .exr",
-                args.output.display()
-            );
-            return ExitCode::from(EXIT_USAGE);
-        }
+/// `rt check`.
+fn check(scene: &Path) -> Result<(), ExitCode> {
+    let source = rt_scene::read_source(scene).map_err(scene_error)?;
+    rt_scene::parse(&source.text, &source.name).map_err(scene_error)?;
+    eprintln!("{}: ok", source.name);
+    Ok(())
+}
+
+/// Prints `message` as a usage error and gives its exit code.
+pub(crate) fn usage(message: impl std::fmt::Display) -> ExitCode {
+    eprintln!("error: {message}");
+    ExitCode::from(EXIT_USAGE)
+}
+
+/// The format and destination of `output` (`-`: standard output, whose format
+/// `format` must give; else the name's extension, which `format` may not contradict).
+pub(crate) fn output_format(
+    output: &Path,
+    format: Option<FormatArg>,
+) -> Result<(OutputFormat, bool), ExitCode> {
+    let asked = format.map(|f| match f {
+        FormatArg::Png => OutputFormat::Png,
+        FormatArg::Exr => OutputFormat::Exr,
+    });
+    if output.as_os_str() == "-" {
+        return asked.map(|f| (f, true)).ok_or_else(|| {
+            usage("with `-o -` (standard output), say the format with --format png or --format exr")
+        });
+    }
+    match (OutputFormat::from_path(output), asked) {
+        (Some(named), Some(asked)) if named != asked => Err(usage(format!(
+            "--format {} contradicts the output name `{}`",
+            if asked == OutputFormat::Png {
+                "png"
+            } else {
+                "exr"
+            },
+            output.display()
+        ))),
+        (Some(named), _) => Ok((named, false)),
+        (None, Some(asked)) => Ok((asked, false)),
+        (None, None) => Err(usage(format!(
+            "cannot tell the image format of `{}`: the output must end in .png or .exr (or give --format)",
+            output.display()
+        ))),
+    }
+}
+
+/// One `rt render`: the scene's text, read once for every frame, and what to write.
+struct Job<'a> {
+    args: &'a RenderArgs,
+    source: rt_scene::SceneSource,
+    scene_hash: u64,
+    format: OutputFormat,
+    passes: Vec<args::PassArg>,
+}
+
+fn render(args: &RenderArgs) -> Result<(), ExitCode> {
+    let (format, stdout) = output_format(&args.output, args.format)?;
+    if format == OutputFormat::Png && !args.passes.is_empty() {
+        return Err(usage(
+            "--passes adds EXR layers: the output must be an EXR (.exr or --format exr)",
+        ));
+    }
+    if format == OutputFormat::Png && args.tile.is_some() {
+        return Err(usage(
+            "a tile is written as an EXR part for `rt merge` (which applies the tone map \
+             to the whole image): name the output .exr",
+        ));
+    }
+    if stdout && args.frames.is_some() {
+        return Err(usage(
+            "--frames writes one file a frame: `-o -` (standard output) takes one image",
+        ));
+    }
+    let source = rt_scene::read_source(&args.scene).map_err(scene_error)?;
+    let mut passes = args.passes.clone();
+    passes.sort_unstable();
+    passes.dedup();
+    let job = Job {
+        args,
+        scene_hash: exr::fnv1a64(source.text.as_bytes()),
+        source,
+        format,
+        passes,
     };
-    let Some(frames) = args.frames else {
-        return match render_frame(args, 0, &args.output, format) {
-            Ok(()) => ExitCode::SUCCESS,
-            Err(code) => code,
+    let env = |name: &str| std::env::var(name).ok();
+    let Some(range) = args.frames else {
+        let tile = match args.tile {
+            Some(split) => {
+                let (k, from) = farm::task_index(split, env).map_err(usage)?;
+                Some((k, split.count, from))
+            }
+            None => None,
         };
+        let path = match (tile, FramePattern::new(&args.output)) {
+            (Some((k, ..)), Some(pattern)) => pattern.path(k),
+            _ => args.output.clone(),
+        };
+        let destination = if stdout {
+            Destination::Stdout
+        } else {
+            Destination::File(&path)
+        };
+        return render_frame(&job, 0, destination, tile, None);
     };
     let Some(pattern) = FramePattern::new(&args.output) else {
-        eprintln!(
-            "error: with --frames, the output name needs a run of `#` where the frame number goes, e.g. out/frame####.png"
-        );
-        return ExitCode::from(EXIT_USAGE);
+        return Err(usage(
+            "with --frames, the output name needs a run of `#` where the frame number goes, e.g. out/frame####.png",
+        ));
     };
-    for frame in frames.frames() {
+    let (k, n) = match args.chunk {
+        Some(split) => (farm::task_index(split, env).map_err(usage)?.0, split.count),
+        None => (0, 1),
+    };
+    let count = farm::chunk_frames(range, k, n).count() as u64;
+    let progress = !args.quiet && std::io::stderr().is_terminal();
+    let bar = parallel::progress_bar(0, progress);
+    let start = Instant::now();
+    for (done, frame) in farm::chunk_frames(range, k, n).enumerate() {
+        bar.set_message(format!(" frame {frame} ({} of {count})", done + 1));
         let path = pattern.path(frame);
-        if let Err(code) = render_frame(args, frame, &path, format) {
-            return code;
-        }
+        render_frame(
+            &job,
+            frame,
+            Destination::File(&path),
+            None,
+            Some((&bar, count)),
+        )?;
     }
-    ExitCode::SUCCESS
+    bar.finish_and_clear();
+    if !args.quiet {
+        let secs = start.elapsed().as_secs_f64();
+        let chunk = args
+            .chunk
+            .map_or_else(String::new, |_| format!(" (chunk {k} of {n})"));
+        eprintln!(
+            "rendered {count} frame{}{chunk} in {secs:.3} s ({:.3} s a frame)",
+            if count == 1 { "" } else { "s" },
+            secs / count.max(1) as f64
+        );
+    }
+    Ok(())
 }
 
-/// Loads frame `frame` of the scene, renders it and writes it to `path`.
+/// Renders frame `frame` of the job's scene (the tile `tile`, as `(K, N, the
+/// variable K came from)`, if given) and writes it to `destination`. `frames` is
+/// the bar of a range of frames and their number, if this is one of them.
 fn render_frame(
-    args: &RenderArgs,
+    job: &Job<'_>,
     frame: u32,
-    path: &Path,
-    format: OutputFormat,
+    destination: Destination<'_>,
+    tile: Option<(u32, u32, Option<&str>)>,
+    frames: Option<(&indicatif::ProgressBar, u64)>,
 ) -> Result<(), ExitCode> {
-    let loaded = rt_scene::load_frame(&args.scene, frame).map_err(scene_error)?;
+    let args = job.args;
+    let format = job.format;
+    let loaded =
+        rt_scene::parse_frame(&job.source.text, &job.source.name, frame).map_err(scene_error)?;
     // The whole range is checked with its first frame, so that a range that runs past
-    // the scene's end renders nothing (`load_frame` rejects a frame past it).
+    // the scene's end renders nothing (`parse_frame` rejects a frame past it).
     if let Some(problem) = args
         .frames
         .and_then(|range| rt_scene::frame_problem(range.final_frame(), loaded.frames))
     {
-        eprintln!("error: {problem}");
-        return Err(ExitCode::from(EXIT_USAGE));
+        return Err(usage(problem));
     }
-    if let Err(err) = output::check_folder(path) {
-        eprintln!("error: {err}");
-        return Err(ExitCode::from(EXIT_IO));
+    if let Destination::File(path) = destination {
+        if let Err(err) = output::check_folder(path) {
+            eprintln!("error: {err}");
+            return Err(ExitCode::from(EXIT_IO));
+        }
     }
     let (image, tonemap) = settings(&loaded, args);
+    let whole = Tile {
+        x: 0,
+        y: 0,
+        width: image.width,
+        height: image.height,
+    };
+    let region = match (tile, args.region) {
+        (Some((k, n, _)), _) => {
+            if n > image.height {
+                return Err(usage(format!(
+                    "cannot cut the image's {} rows into {n} tiles: use at most {} tiles",
+                    image.height, image.height
+                )));
+            }
+            let (a, b) = farm::share(u64::from(image.height), k, n);
+            Tile {
+                x: 0,
+                y: a as u32,
+                width: image.width,
+                height: (b - a) as u32,
+            }
+        }
+        (None, Some(r)) => {
+            if r.x1 > image.width || r.y1 > image.height {
+                return Err(usage(format!(
+                    "the region {},{},{},{} reaches past the {}x{} image",
+                    r.x0, r.y0, r.x1, r.y1, image.width, image.height
+                )));
+            }
+            Tile {
+                x: r.x0,
+                y: r.y0,
+                width: r.x1 - r.x0,
+                height: r.y1 - r.y0,
+            }
+        }
+        (None, None) => whole,
+    };
+    if region != whole && format == OutputFormat::Png && !matches!(tonemap, ToneMap::Srgb { .. }) {
+        return Err(usage(
+            "the `normalize` tone map divides by the whole image's largest value, which a \
+             region does not know: render the region to .exr and `rt merge` the parts, or \
+             use --tonemap srgb",
+        ));
+    }
     // A frame already written whole, at this size, is kept (`--resume`); one of
     // another size, or cut short by something other than rt, is rendered again.
-    if args.resume && output::is_complete_image(path, format, image.width, image.height) {
-        if !args.quiet {
-            eprintln!("frame {frame}: {} is complete, skipped", path.display());
+    if let (true, Destination::File(path)) = (args.resume, destination) {
+        if output::is_complete_image(path, format, image.width, image.height) {
+            let line = format!("frame {frame}: {} is complete, skipped", path.display());
+            if let Some((bar, count)) = frames {
+                bar.set_length(count * u64::from(region.height));
+                bar.inc(u64::from(region.height));
+            }
+            print_line(args.quiet, frames.map(|f| f.0), &line);
+            return Ok(());
         }
-        return Ok(());
     }
     let threads = args.threads.map_or_else(
         || std::thread::available_parallelism().map_or(1, std::num::NonZero::get),
         std::num::NonZero::get,
     );
     let renderer = Renderer::new(&loaded.scene, image);
-    let show_progress = !args.quiet && std::io::stderr().is_terminal();
+    let own_bar;
+    let bar = match frames {
+        Some((bar, count)) => {
+            bar.set_length(count * u64::from(region.height));
+            bar
+        }
+        None => {
+            let show = !args.quiet && std::io::stderr().is_terminal();
+            own_bar = parallel::progress_bar(u64::from(region.height), show);
+            &own_bar
+        }
+    };
 
     let start = Instant::now();
-    let (film, samples) = render_parallel(&renderer, threads, show_progress).map_err(|err| {
-        eprintln!("error: {err}");
-        ExitCode::from(EXIT_IO)
-    })?;
-    let elapsed = start.elapsed();
-    write_image(&film, &tonemap, format, args.png_compression, threads, path).map_err(|err| {
-        eprintln!("error: {err}");
-        ExitCode::from(EXIT_IO)
-    })?;
-    if !args.quiet {
-        eprintln!(
-            "{}",
-            stats::summary(path, &renderer, samples, threads, elapsed)
-        );
+    let rendered = parallel::render_region(&renderer, region, !job.passes.is_empty(), threads, bar)
+        .map_err(|err| {
+            eprintln!("error: {err}");
+            ExitCode::from(EXIT_IO)
+        })?;
+    if frames.is_none() {
+        bar.finish_and_clear();
     }
+    let elapsed = start.elapsed();
+    let info = exr::ImageInfo {
+        width: image.width,
+        height: image.height,
+        scene_name: job.source.name.clone(),
+        scene_hash: job.scene_hash,
+        frame,
+        aa: image.aa,
+        adaptive: image.adaptive.filter(|_| image.aa > 1),
+        compat: image.compat,
+        tonemap,
+        passes: job.passes.clone(),
+        sample_peak: rendered.film.sample_peak(),
+        tile: tile.map(|(k, n, _)| (k, n)),
+    };
+    let encoded = match format {
+        OutputFormat::Png => Encoded::Png {
+            film: &rendered.film,
+            tonemap: &tonemap,
+            compression: args.png_compression,
+        },
+        OutputFormat::Exr => Encoded::Exr(exr::Part {
+            info: Some(&info),
+            x0: region.x,
+            y0: region.y,
+            film: &rendered.film,
+            passes: &rendered.passes,
+        }),
+    };
+    output::write_encoded(&encoded, threads, destination).map_err(|err| {
+        eprintln!("error: {err}");
+        ExitCode::from(EXIT_IO)
+    })?;
+    let part = match tile {
+        Some((k, n, from)) => format!(
+            ", tile {k} of {n} (rows {} to {}{})",
+            region.y,
+            region.y + region.height - 1,
+            from.map_or_else(String::new, |name| format!(", index from {name}"))
+        ),
+        None if region != whole => format!(
+            ", region {},{},{},{}",
+            region.x,
+            region.y,
+            region.x + region.width,
+            region.y + region.height
+        ),
+        None => String::new(),
+    };
+    let line = stats::summary(
+        &destination.shown(),
+        &renderer,
+        rendered.samples,
+        threads,
+        elapsed,
+    ) + &part;
+    print_line(args.quiet, frames.map(|f| f.0), &line);
     Ok(())
+}
+
+/// Prints a line of the summary on stderr (above the bar, where one is drawn),
+/// unless `quiet`.
+fn print_line(quiet: bool, bar: Option<&indicatif::ProgressBar>, line: &str) {
+    if quiet {
+        return;
+    }
+    match bar {
+        Some(bar) if !bar.is_hidden() => bar.println(line),
+        _ => eprintln!("{line}"),
+    }
 }
 
 /// An output name with a run of `#` that a frame number replaces.

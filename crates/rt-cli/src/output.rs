@@ -124,7 +124,8 @@ pub(crate) fn check_folder(path: &Path) -> Result<(), WriteError> {
 /// Encodes `film` as `format` (a PNG compressed as `compression` says, on `threads`
 /// threads) and stores it at `path` atomically: the bytes go to a temporary file
 /// beside it, which is renamed over `path` only when complete. The bytes written do
-/// not depend on `threads`.
+/// not depend on `threads`. An EXR written here holds the colour alone, with no
+/// record of the scene (`rt render` adds one, see `rt merge`).
 pub fn write_image(
     film: &Film,
     tonemap: &ToneMap,
@@ -133,7 +134,67 @@ pub fn write_image(
     threads: usize,
     path: &Path,
 ) -> Result<(), WriteError> {
-    let shown = path.display().to_string();
+    let image = match format {
+        OutputFormat::Png => Encoded::Png {
+            film,
+            tonemap,
+            compression,
+        },
+        OutputFormat::Exr => Encoded::Exr(crate::exr::Part {
+            info: None,
+            x0: 0,
+            y0: 0,
+            film,
+            passes: &[],
+        }),
+    };
+    write_encoded(&image, threads, Destination::File(path))
+}
+
+/// An image ready to encode.
+pub(crate) enum Encoded<'a> {
+    /// A film tone-mapped to an 8-bit PNG.
+    Png {
+        film: &'a Film,
+        tonemap: &'a ToneMap,
+        compression: PngCompression,
+    },
+    /// A whole image or a part of one as EXR.
+    Exr(crate::exr::Part<'a>),
+}
+
+/// Where an image goes.
+#[derive(Clone, Copy, Debug)]
+pub(crate) enum Destination<'a> {
+    /// A file, written atomically.
+    File(&'a Path),
+    /// Standard output, written in one go once the image is encoded.
+    Stdout,
+}
+
+impl Destination<'_> {
+    /// The name messages give it.
+    pub(crate) fn shown(&self) -> String {
+        match self {
+            Destination::File(path) => path.display().to_string(),
+            Destination::Stdout => "standard output".to_owned(),
+        }
+    }
+}
+
+/// Something an encoder can write to and seek in (EXR needs to seek).
+pub(crate) trait WriteSeek: Write + Seek + Send {}
+impl<T: Write + Seek + Send> WriteSeek for T {}
+
+/// Encodes `image` (PNG compression on `threads` threads) into `destination`: a file
+/// through a temporary file renamed into place when complete, standard output in one
+/// write once the whole image is encoded (a failed encode writes nothing).
+pub(crate) fn write_encoded(
+    image: &Encoded<'_>,
+    threads: usize,
+    destination: Destination<'_>,
+) -> Result<(), WriteError> {
+    let shown = destination.shown();
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
@@ -145,14 +206,15 @@ pub fn write_image(
         path: shown.clone(),
         source,
     };
-    let temp = crate::interrupt::Temporary::create(folder_of(path)).map_err(io)?;
-    {
-        let mut writer = BufWriter::new(temp.as_file());
-        match format {
-            OutputFormat::Png => {
-                pool.install(|| encode_png(film, tonemap, compression, &mut writer))
-            }
-            OutputFormat::Exr => encode_exr(film, &mut writer),
+    let encode = |out: &mut dyn WriteSeek| -> Result<(), WriteError> {
+        let mut out = out;
+        match image {
+            Encoded::Png {
+                film,
+                tonemap,
+                compression,
+            } => pool.install(|| encode_png(film, tonemap, *compression, &mut out)),
+            Encoded::Exr(part) => crate::exr::encode(part, &mut out),
         }
         .map_err(|e| match e {
             EncodeError::Io(source) => WriteError::Io {
@@ -163,12 +225,28 @@ pub fn write_image(
                 path: shown.clone(),
                 message,
             },
-        })?;
-        writer.flush().map_err(io)?;
+        })
+    };
+    match destination {
+        Destination::Stdout => {
+            let mut bytes = std::io::Cursor::new(Vec::new());
+            encode(&mut bytes)?;
+            let mut stdout = std::io::stdout().lock();
+            stdout.write_all(bytes.get_ref()).map_err(io)?;
+            stdout.flush().map_err(io)?;
+        }
+        Destination::File(path) => {
+            let temp = crate::interrupt::Temporary::create(folder_of(path)).map_err(io)?;
+            {
+                let mut writer = BufWriter::new(temp.as_file());
+                encode(&mut writer)?;
+                writer.flush().map_err(io)?;
+            }
+            temp.as_file().sync_all().map_err(io)?;
+            // The temporary file is deleted on drop if `persist` fails.
+            temp.persist(path).map_err(io)?;
+        }
     }
-    temp.as_file().sync_all().map_err(io)?;
-    // The temporary file is deleted on drop if `persist` fails.
-    temp.persist(path).map_err(io)?;
     Ok(())
 }
 
@@ -289,24 +367,4 @@ fn encode_png_fast<W: Write>(
 fn write_pause() -> Option<std::time::Duration> {
     let ms: u64 = std::env::var("RT_TEST_WRITE_PAUSE_MS").ok()?.parse().ok()?;
     Some(std::time::Duration::from_millis(ms.min(10_000)))
-}
-
-fn encode_exr<W: Write + Seek>(film: &Film, out: &mut W) -> Result<(), EncodeError> {
-    use exr::prelude::*;
-    let (w, h) = (film.width() as usize, film.height() as usize);
-    let pixels = film.pixels();
-    let channels = SpecificChannels::rgb(|pos: Vec2<usize>| {
-        let [r, g, b] = pixels[pos.y() * w + pos.x()];
-        (r, g, b)
-    });
-    let layer = Layer::new(
-        (w, h),
-        LayerAttributes::named("rgb"),
-        Encoding::SMALL_LOSSLESS,
-        channels,
-    );
-    Ok(Image::from_layer(layer)
-        .write()
-        .non_parallel()
-        .to_buffered(out)?)
 }

@@ -3,7 +3,7 @@
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
-use rt_optics::{Film, Renderer, TileReport};
+use rt_optics::{Film, PassPixel, Renderer, Tile, TileReport};
 
 /// The most pixels one render holds: 16,384 x 16,384, a film of 3 GiB (12 bytes a
 /// pixel). A larger film could be reserved under the system's overcommit and then
@@ -64,51 +64,115 @@ pub fn render_parallel(
     progress: bool,
 ) -> Result<(Film, u64), RenderError> {
     let image = renderer.image();
+    let whole = Tile {
+        x: 0,
+        y: 0,
+        width: image.width,
+        height: image.height,
+    };
+    let bar = progress_bar(u64::from(image.height), progress);
+    let rendered = render_region(renderer, whole, false, threads, &bar)?;
+    bar.finish_and_clear();
+    Ok((rendered.film, rendered.samples))
+}
+
+/// What [`render_region`] gives.
+pub(crate) struct Rendered {
+    /// The region's colour, the region's size.
+    pub film: Film,
+    /// Its passes, one a pixel, if they were asked for (else empty).
+    pub passes: Vec<PassPixel>,
+    /// The number of camera samples traced.
+    pub samples: u64,
+}
+
+/// Renders the pixels of `region` (a rectangle of the image) with `threads` workers,
+/// and their passes if `passes`, counting its rows on `bar`. The film holds the
+/// region alone; each pixel is the one a render of the whole image gives (see
+/// [`render_parallel`]), and so is the film's sample peak.
+pub(crate) fn render_region(
+    renderer: &Renderer<'_>,
+    region: Tile,
+    passes: bool,
+    threads: usize,
+    bar: &ProgressBar,
+) -> Result<Rendered, RenderError> {
+    let image = renderer.image();
     if u64::from(image.width) * u64::from(image.height) > MAX_FILM_PIXELS {
         return Err(RenderError::TooManyPixels {
             width: image.width,
             height: image.height,
         });
     }
+    let too_large = || RenderError::TooLarge {
+        width: region.width,
+        height: region.height,
+    };
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .stack_size(RENDER_STACK)
         .build()
         .map_err(RenderError::Pool)?;
-    let mut film = renderer.try_film().map_err(|_| RenderError::TooLarge {
-        width: image.width,
-        height: image.height,
-    })?;
-    let bar = progress_bar(u64::from(film.height()), progress);
+    let mut film = Film::try_new(region.width, region.height).map_err(|_| too_large())?;
+    let mut pass_pixels = Vec::new();
+    if passes {
+        pass_pixels
+            .try_reserve_exact(region.len())
+            .map_err(|_| too_large())?;
+        pass_pixels.resize(region.len(), PassPixel::default());
+    }
     let rows = if image.adaptive.is_some() {
         ADAPTIVE_BAND_ROWS
     } else {
         BAND_ROWS
     };
-    let bands: Vec<_> = film.bands_mut(rows).collect();
+    let band_len = (region.width as usize * rows as usize).max(1);
+    let mut pass_bands: Vec<Option<&mut [PassPixel]>> =
+        pass_pixels.chunks_mut(band_len).map(Some).collect();
+    pass_bands.resize_with(film.height().div_ceil(rows) as usize, || None);
+    let bands: Vec<_> = film
+        .bands_mut(rows)
+        .zip(pass_bands)
+        .map(|((tile, pixels), passes)| {
+            let tile = Tile {
+                x: region.x + tile.x,
+                y: region.y + tile.y,
+                ..tile
+            };
+            (tile, pixels, passes)
+        })
+        .collect();
     let report = pool.install(|| {
         bands
             .into_par_iter()
-            .map(|(tile, pixels)| {
+            .map(|(tile, pixels, passes)| {
                 let report = renderer.render_tile(tile, pixels);
+                if let Some(passes) = passes {
+                    renderer.render_passes(tile, passes);
+                }
                 bar.inc(u64::from(tile.height));
                 report
             })
             .reduce(TileReport::default, TileReport::merge)
     });
-    bar.finish_and_clear();
     film.set_sample_peak(report.sample_peak);
-    Ok((film, report.samples))
+    Ok(Rendered {
+        film,
+        passes: pass_pixels,
+        samples: report.samples,
+    })
 }
 
-fn progress_bar(rows: u64, visible: bool) -> ProgressBar {
+/// A progress bar over `rows` rows on stderr, hidden unless `visible`: elapsed time,
+/// the bar, the share done, a message (the frame, over many) and the time left.
+pub(crate) fn progress_bar(rows: u64, visible: bool) -> ProgressBar {
     if !visible {
         return ProgressBar::hidden();
     }
     let bar = ProgressBar::with_draw_target(Some(rows), ProgressDrawTarget::stderr());
     // The template is a constant known to be valid; fall back to the default style.
     let style = ProgressStyle::with_template(
-        "{spinner} {elapsed_precise} [{wide_bar}] {percent:>3}% rows, ETA {eta}",
+        "{spinner} {elapsed_precise} [{wide_bar}] {percent:>3}%{msg}, ETA {eta}",
     )
     .unwrap_or_else(|_| ProgressStyle::default_bar());
     bar.set_style(style);

@@ -2,14 +2,13 @@
 //! memory.
 
 use rt_optics::Renderer;
-use std::path::Path;
 use std::time::Duration;
 
 /// `wrote OUT: WxH, aa N, S samples in T s (R Msamples/s), K threads, peak memory M MiB`,
 /// with `aa N adaptive C (P% of full)` under adaptive supersampling, where `samples`
 /// (those traced) falls short of the image's [`Renderer::sample_count`].
 pub(crate) fn summary(
-    output: &Path,
+    output: &str,
     renderer: &Renderer<'_>,
     samples: u64,
     threads: usize,
@@ -35,7 +34,7 @@ pub(crate) fn summary(
     );
     format!(
         "wrote {}: {}x{}, aa {}{adaptive}, {samples} samples in {secs:.3} s ({rate:.2} Msamples/s), {threads} thread{}, {memory}",
-        output.display(),
+        output,
         image.width,
         image.height,
         image.aa,

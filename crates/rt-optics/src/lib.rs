@@ -13,6 +13,7 @@ pub mod compat;
 pub mod film;
 pub mod light;
 pub mod material;
+pub mod passes;
 pub mod render;
 pub mod sampling;
 pub mod scene;
@@ -24,6 +25,7 @@ pub use compat::{Compat, TIE_TOLERANCE};
 pub use film::{Film, Tile};
 pub use light::Light;
 pub use material::{Material, named_ior};
+pub use passes::{NO_SOLID_ID, PassPixel, Surface};
 pub use render::{ImageSettings, Renderer, TileReport};
 pub use scene::{
     Bounce, MAX_RAYS, Refraction, Scene, ShadowRule, TraceOptions, fresnel_reflectance,

@@ -16,9 +16,11 @@
 //! The decision depends only on the coordinates, so tiles and threads cannot change
 //! it: a tile traces the probes of the pixels around it too.
 
+use crate::passes::PassSum;
 use crate::sampling::lens_sample;
-use crate::{Compat, Film, Rgb, Scene, Tile};
+use crate::{Compat, Film, PassPixel, Rgb, Scene, Tile};
 use rt_geom::Hit;
+use rt_math::Ray;
 
 /// Image size and samples.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -174,30 +176,49 @@ impl<'a> Renderer<'a> {
         peak: &mut f32,
         scratch: &mut Vec<Hit>,
     ) -> Rgb {
-        let ImageSettings {
-            width,
-            height,
-            aa,
-            compat,
-            ..
-        } = self.image;
+        let ImageSettings { aa, compat, .. } = self.image;
         let aa = aa.max(1);
         if compat == Compat::Original {
             let si = u64::from(x) * u64::from(aa) + u64::from(i);
             let sj = u64::from(y) * u64::from(aa) + u64::from(j);
             return self.original_sample(si, sj, peak, scratch);
         }
+        let ray = self.rt_ray(x, y, i, j);
+        self.scene.trace(&ray, Rgb::ONE, scratch)
+    }
+
+    /// The camera ray of sub-pixel sample `(i, j)` of pixel `(x, y)` by rt's rules:
+    /// through the sub-pixel's centre (and lens position [`lens_sample`]`(x, y, j aa
+    /// + i, aa)` with an aperture).
+    #[inline]
+    fn rt_ray(&self, x: u32, y: u32, i: u32, j: u32) -> Ray {
+        let ImageSettings {
+            width, height, aa, ..
+        } = self.image;
+        let aa = aa.max(1);
         let step = 1.0 / f64::from(aa);
         let fy = f64::from(y) + (f64::from(j) + 0.5) * step;
         let fx = f64::from(x) + (f64::from(i) + 0.5) * step;
         let camera = &self.scene.camera;
-        let ray = if camera.has_aperture() {
+        if camera.has_aperture() {
             let uv = lens_sample(x, y, j * aa + i, aa);
             camera.ray_through_lens(fx, fy, uv, width, height)
         } else {
             camera.ray(fx, fy, width, height)
-        };
-        self.scene.trace(&ray, Rgb::ONE, scratch)
+        }
+    }
+
+    /// The camera ray of sub-pixel sample `(i, j)` of pixel `(x, y)` by the image's
+    /// rules ([`Compat::Original`]'s corner samples or rt's centred ones).
+    fn camera_ray(&self, x: u32, y: u32, i: u32, j: u32) -> Ray {
+        let aa = self.image.aa.max(1);
+        match self.image.compat {
+            Compat::Rt => self.rt_ray(x, y, i, j),
+            Compat::Original => self.original_ray(
+                u64::from(x) * u64::from(aa) + u64::from(i),
+                u64::from(y) * u64::from(aa) + u64::from(j),
+            ),
+        }
     }
 
     /// Sample `(si, sj)` of the large image of `width aa` x `height aa` samples under
@@ -244,12 +265,21 @@ impl<'a> Renderer<'a> {
     /// The light of sample `(si, sj)` of the large image by the original's camera
     /// and recursion ([`Scene::trace_original`]), `None` if it is ambiguous.
     fn original_trace(&self, si: u64, sj: u64, scratch: &mut Vec<Hit>) -> Option<Rgb> {
+        let ray = self.original_ray(si, sj);
+        self.scene.trace_original(&ray, scratch)
+    }
+
+    /// The camera ray of sample `(si, sj)` of the large image under
+    /// [`Compat::Original`]: through its corner (and a lens position with an
+    /// aperture).
+    #[inline]
+    fn original_ray(&self, si: u64, sj: u64) -> Ray {
         let ImageSettings {
             width, height, aa, ..
         } = self.image;
         let aa = aa.max(1);
         let camera = &self.scene.camera;
-        let ray = if camera.has_aperture() {
+        if camera.has_aperture() {
             let step = f64::from(aa);
             let big = u64::from(aa);
             // Pixel and sub-pixel of the sample (in range: `si < width aa`).
@@ -259,8 +289,7 @@ impl<'a> Renderer<'a> {
             camera.ray_through_lens(si as f64 / step, sj as f64 / step, uv, width, height)
         } else {
             camera.corner_ray(si, sj, width, height, aa)
-        };
-        self.scene.trace_original(&ray, scratch)
+        }
     }
 
     /// True if the probes of pixel `(x, y)` and its neighbours within the image
@@ -339,6 +368,38 @@ impl<'a> Renderer<'a> {
             };
         }
         report(traced, peak)
+    }
+
+    /// The passes of `tile`'s pixels ([`crate::passes`]) into `out`, row-major within
+    /// the tile: each pixel's `aa²` camera rays (the colour's own, whatever
+    /// [`ImageSettings::adaptive`] says) traced to their first surface. Like the
+    /// colour, a pixel's passes depend on its coordinates alone.
+    ///
+    /// # Panics
+    /// If `out` does not hold exactly `tile.len()` pixels.
+    pub fn render_passes(&self, tile: Tile, out: &mut [PassPixel]) {
+        assert_eq!(out.len(), tile.len(), "the buffer must be the tile's size");
+        let mut scratch = Vec::new();
+        let aa = self.image.aa.max(1);
+        let probe_at = probe_index(aa);
+        let background = self.scene.background;
+        let coords = (tile.y..tile.y + tile.height)
+            .flat_map(|y| (tile.x..tile.x + tile.width).map(move |x| (x, y)));
+        for (slot, (x, y)) in out.iter_mut().zip(coords) {
+            let mut sum = PassSum::default();
+            let mut probe = None;
+            for j in 0..aa {
+                for i in 0..aa {
+                    let ray = self.camera_ray(x, y, i, j);
+                    let surface = self.scene.first_surface(&ray, &mut scratch);
+                    sum.add(surface.as_ref(), background);
+                    if (i, j) == probe_at {
+                        probe = surface;
+                    }
+                }
+            }
+            *slot = sum.finish(probe.as_ref());
+        }
     }
 
     /// Renders the whole film on the calling thread.

@@ -70,7 +70,7 @@
 //! it leaves into whatever contains the point past its exit, or the ambient medium.
 
 use crate::compat::TIE_TOLERANCE;
-use crate::{Camera, Light, Material, Rgb};
+use crate::{Camera, Light, Material, Rgb, Surface};
 use rt_geom::{Aggregate, Departure, Hit, SurfaceTag, offset_ray_origin};
 use rt_math::{DVec2, DVec3, Ray};
 
@@ -323,6 +323,29 @@ impl Scene {
     fn is_dropped(&self, intensity: Rgb) -> bool {
         let max = intensity.max_element();
         !(max > 0.0) || max < self.options.min_intensity
+    }
+
+    /// What `ray` meets first, for the passes ([`crate::passes`]): the surface's
+    /// albedo, shading normal, distance and solid, or `None` where it meets nothing.
+    pub fn first_surface(&self, ray: &Ray, scratch: &mut Vec<Hit>) -> Option<Surface> {
+        let hit = self.geometry.closest_hit_from(
+            ray,
+            Departure::ANYWHERE,
+            0.0,
+            f64::INFINITY,
+            scratch,
+        )?;
+        let material = self.material(&hit);
+        let mesh_uv = self.mesh_uv(material, &hit);
+        let colour = material.opacity
+            * (material.matte_at(&hit, mesh_uv) + material.gloss_at(&hit, mesh_uv))
+            + Rgb::splat(material.transparency());
+        Some(Surface {
+            albedo: colour.clamp(Rgb::ZERO, Rgb::ONE),
+            normal: self.geometry.shading_normal(&hit),
+            distance: (hit.point - ray.origin).length(),
+            solid: hit.solid,
+        })
     }
 
     /// The material of surface tag `tag`.

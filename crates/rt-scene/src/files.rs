@@ -39,6 +39,17 @@ pub(crate) fn read_at_most(path: &Path, limit: usize) -> std::io::Result<Limited
     })
 }
 
+/// The bytes `reader` gives until its end, if there are at most `limit`.
+pub(crate) fn read_stream_at_most(reader: impl Read, limit: usize) -> std::io::Result<Limited> {
+    let mut bytes = Vec::new();
+    reader.take(limit as u64 + 1).read_to_end(&mut bytes)?;
+    Ok(if bytes.len() > limit {
+        Limited::TooLong
+    } else {
+        Limited::Whole(bytes)
+    })
+}
+
 /// `bytes` as "8 MiB".
 pub(crate) fn mib(bytes: usize) -> String {
     format!("{} MiB", bytes >> 20)

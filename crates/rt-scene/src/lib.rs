@@ -81,14 +81,46 @@ pub fn frame_problem(frame: u32, frames: Option<u32>) -> Option<String> {
 /// Reads and builds frame `frame` of the scene file at `path`: every solid's
 /// `animate` steps are applied `frame` times after its `transform`.
 pub fn load_frame(path: &Path, frame: u32) -> Result<LoadedScene, SceneError> {
-    let name = path.display().to_string();
-    let bytes = match files::read_at_most(path, MAX_SCENE_BYTES) {
+    let source = read_source(path)?;
+    parse_frame(&source.text, &source.name, frame)
+}
+
+/// The name under which a scene read from standard input is reported; files it
+/// refers to are found from the current folder.
+pub const STDIN_NAME: &str = "<stdin>";
+
+/// A scene file's text, read but not parsed: what a front end that renders many
+/// frames of one file reads once (see [`read_source`]).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct SceneSource {
+    /// The name errors report ([`STDIN_NAME`] for standard input); files the scene
+    /// refers to are found relative to its folder.
+    pub name: String,
+    /// The file's text.
+    pub text: String,
+}
+
+/// Reads the scene file at `path`, or standard input if `path` is `-`, to the end:
+/// at most [`MAX_SCENE_BYTES`] of UTF-8. [`parse_frame`] then builds any frame of it.
+pub fn read_source(path: &Path) -> Result<SceneSource, SceneError> {
+    let stdin = path.as_os_str() == "-";
+    let name = if stdin {
+        STDIN_NAME.to_owned()
+    } else {
+        path.display().to_string()
+    };
+    let read = if stdin {
+        files::read_stream_at_most(std::io::stdin().lock(), MAX_SCENE_BYTES)
+    } else {
+        files::read_at_most(path, MAX_SCENE_BYTES)
+    };
+    let bytes = match read {
         Ok(files::Limited::Whole(bytes)) => bytes,
         Ok(files::Limited::TooLong) => return Err(SceneError::too_long(&name, MAX_SCENE_BYTES)),
         Err(e) => return Err(SceneError::io(&name, &e)),
     };
-    let src = String::from_utf8(bytes).map_err(|e| SceneError::not_utf8(&name, &e))?;
-    parse_frame(&src, &name, frame)
+    let text = String::from_utf8(bytes).map_err(|e| SceneError::not_utf8(&name, &e))?;
+    Ok(SceneSource { name, text })
 }
 
 /// Builds a scene from TOML text; `name` is the file name errors report, and files
