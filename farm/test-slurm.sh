@@ -185,9 +185,9 @@ start_slurm() {
 }
 
 start_cluster() {
-  local try rc
+  local _ rc
   start_munged
-  for try in 1 2 3; do
+  for _ in 1 2 3; do
     pick_ports; write_conf
     rc=0; start_slurm || rc=$?
     [ "$rc" = 0 ] && { say "cluster up: ports $CTLD_PORT/$SLURMD_PORT, $(nproc) CPUs, folder $W"; return; }
@@ -280,13 +280,14 @@ run_test() {
   t=$(now_ms)
   local tiles=("$W"/out/tiles/*.exr)
   [ "${#tiles[@]}" = 16 ] || fail "expected 16 tiles, found ${#tiles[@]}: $(ls "$W/out/tiles")"
-  "$RT" merge "${tiles[@]}" -o "$W/out/chessboard.png" || fail "rt merge failed (exit $?)"
+  "$RT" merge --quiet "${tiles[@]}" -o "$W/out/chessboard.png" || fail "rt merge failed (exit $?)"
   (cd "$REPO" &&
     "$RT" render scenes/blockmovie.toml --frames 0-7 -o "$W/direct/frame####.png" "${frames[@]}" &&
     "$RT" render scenes/chessboard.toml -o "$W/direct/chessboard.png" "${still[@]}") ||
     fail "direct render failed"
   for ((f = 0; f < 8; f++)); do list+=("$(printf 'frame%04d.png' "$f")"); done
-  [ "$(ls "$W/out/frames" | wc -l)" = 8 ] || fail "cluster wrote $(ls "$W/out/frames" | wc -l) frames, not 8"
+  local written=("$W"/out/frames/*)
+  [ "${#written[@]}" = 8 ] || fail "cluster wrote ${#written[@]} files for 8 frames: ${written[*]##*/}"
   same "$W/out/frames" "$W/direct" "${list[@]}"
   same "$W/out" "$W/direct" chessboard.png
   timing "merge+direct+cmp" $(($(now_ms) - t))

@@ -99,7 +99,8 @@ pub enum PassArg {
     Normal,
     /// Camera distance to the first hit: `Z` (+inf where nothing is hit).
     Depth,
-    /// 1 + the number of the solid hit first, 0 for none: `id` (32-bit unsigned).
+    /// 1 + the number of the `[[objects]]` entry hit first (in file order), 0 for
+    /// none: `id` (32-bit unsigned).
     Id,
 }
 

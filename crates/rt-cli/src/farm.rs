@@ -31,7 +31,10 @@ pub(crate) fn task_index(
     }
     let n = split.count;
     for (name, base) in INDEX_VARIABLES {
-        let Some(value) = env(name) else { continue };
+        // An empty variable is taken as unset.
+        let Some(value) = env(name).filter(|v| !v.trim().is_empty()) else {
+            continue;
+        };
         let index = value
             .trim()
             .parse::<u32>()

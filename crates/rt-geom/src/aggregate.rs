@@ -84,6 +84,9 @@ pub struct Aggregate {
     bounded: Vec<Solid>,
     /// Solids with an infinite box.
     unbounded: Vec<Solid>,
+    /// Per solid (bounded ones first): its position in the list given to
+    /// [`Aggregate::new`].
+    inputs: Vec<u32>,
     bvh: Option<Bvh>,
     bounds: Aabb,
     /// [`Solid::escape`] of each solid, bounded ones first.
@@ -186,8 +189,13 @@ impl Default for Aggregate {
 impl Aggregate {
     /// An aggregate of the given solids (and the hierarchy over them).
     pub fn new(solids: Vec<Solid>) -> Self {
-        let (mut bounded, unbounded): (Vec<Solid>, Vec<Solid>) =
-            solids.into_iter().partition(|s| s.bounds().is_finite());
+        let (bounded, unbounded): (Vec<(u32, Solid)>, Vec<(u32, Solid)>) = solids
+            .into_iter()
+            .enumerate()
+            .map(|(i, s)| (u32::try_from(i).unwrap_or(u32::MAX), s))
+            .partition(|(_, s)| s.bounds().is_finite());
+        let (mut inputs, mut bounded): (Vec<u32>, Vec<Solid>) = bounded.into_iter().unzip();
+        let (unbounded_inputs, unbounded): (Vec<u32>, Vec<Solid>) = unbounded.into_iter().unzip();
         let bounds = bounded
             .iter()
             .chain(&unbounded)
@@ -195,6 +203,7 @@ impl Aggregate {
         let mut bvh = None;
         if bounded.len() >= MIN_SOLIDS_FOR_BVH {
             let (tree, order) = Bvh::build(bounded.len(), |i| bounded[i].bounds(), BvhKind::Wide);
+            inputs = order.iter().map(|&i| inputs[i as usize]).collect();
             let mut slots: Vec<Option<Solid>> = bounded.into_iter().map(Some).collect();
             bounded = order
                 .iter()
@@ -279,9 +288,11 @@ impl Aggregate {
                 any
             })
             .collect();
+        inputs.extend(unbounded_inputs);
         Self {
             bounded,
             unbounded,
+            inputs,
             bvh,
             bounds,
             escape,
@@ -357,6 +368,12 @@ impl Aggregate {
         self.any_unbounded(&mut |i, solid: &Solid| {
             i != skip && solid.any_hit(ray, t_min, t_max, scratch)
         })
+    }
+
+    /// The position of solid `solid` (a [`crate::Hit::solid`]) in the list the
+    /// aggregate was made from ([`Aggregate::new`]), which the aggregate reorders.
+    pub fn input_index(&self, solid: u32) -> Option<u32> {
+        self.inputs.get(solid as usize).copied()
     }
 
     /// The solids (bounded ones first, in an order of the aggregate's choosing).

@@ -12,8 +12,9 @@
 //! - **depth**: the distance from the ray's origin to the surface along the probe
 //!   sample (the sub-pixel sample nearest the pixel's centre), `+inf` where it meets
 //!   nothing;
-//! - **id**: 1 + the number of the solid the probe sample meets in the scene's order
-//!   ([`rt_geom::Hit::solid`]), [`NO_SOLID_ID`] where it meets nothing.
+//! - **id**: 1 + the number of the solid the probe sample meets, in the order the
+//!   scene's solids were given ([`rt_geom::Aggregate::input_index`]; for a scene
+//!   file, the order of its `[[objects]]`), [`NO_SOLID_ID`] where it meets nothing.
 //!
 //! Depth and id are not averaged: a mean of two distances or two numbers at an edge
 //! names neither surface.
@@ -62,7 +63,8 @@ pub struct Surface {
     pub normal: DVec3,
     /// Distance from the ray's origin to the hit.
     pub distance: f64,
-    /// The solid's number in the scene's order ([`rt_geom::Hit::solid`]).
+    /// The solid's number in the order the scene's solids were given
+    /// ([`rt_geom::Aggregate::input_index`]).
     pub solid: u32,
 }
 

@@ -344,7 +344,7 @@ impl Scene {
             albedo: colour.clamp(Rgb::ZERO, Rgb::ONE),
             normal: self.geometry.shading_normal(&hit),
             distance: (hit.point - ray.origin).length(),
-            solid: hit.solid,
+            solid: self.geometry.input_index(hit.solid).unwrap_or(hit.solid),
         })
     }
 
