@@ -15,7 +15,8 @@
 # Environment:
 #   RT_SKIP_SLURM=1    skip at once
 #   RT_SLURM_BENCH=1   benchmark instead: blockmovie frames 0-15 at 640x360, one frame
-#                      per array task, 2 at a time, against one direct 2-thread render
+#                      per array task (then 2 tasks of 8-frame chunks), 2 at a time,
+#                      against one direct 2-thread render
 #   RT_SLURM_TIMEOUT   seconds to wait for one array (default 300)
 set -euo pipefail
 
@@ -295,23 +296,30 @@ run_test() {
 }
 
 run_bench() {
-  local flags=(--width 640 --height 360 --quiet) t farm direct
-  say "benchmark: blockmovie frames 0-15 at 640x360, 16 one-frame tasks, $(nproc) at a time"
+  local flags=(--width 640 --height 360 --quiet) t farm chunked direct
+  say "benchmark: blockmovie frames 0-15 at 640x360, $(nproc) tasks at a time"
+  t=$(now_ms)
+  (cd "$REPO" && "$RT" render scenes/blockmovie.toml --frames 0-15 --threads 2 -o "$W/direct/frame####.png" "${flags[@]}") ||
+    fail "direct render failed"
+  direct=$(($(now_ms) - t))
   t=$(now_ms)
   submit bench 16 "$FARM/slurm/render-frames.sbatch" scenes/blockmovie.toml 0-15 16 "$W/out/frames" \
     "${flags[@]}" --threads 1
   farm=$(($(now_ms) - t))
   t=$(now_ms)
-  (cd "$REPO" && "$RT" render scenes/blockmovie.toml --frames 0-15 --threads 2 -o "$W/direct/frame####.png" "${flags[@]}") ||
-    fail "direct render failed"
-  direct=$(($(now_ms) - t))
+  submit chunks 2 "$FARM/slurm/render-frames.sbatch" scenes/blockmovie.toml 0-15 2 "$W/out/chunks" \
+    "${flags[@]}" --threads 1
+  chunked=$(($(now_ms) - t))
   local list=() f
   for ((f = 0; f < 16; f++)); do list+=("$(printf 'frame%04d.png' "$f")"); done
   same "$W/out/frames" "$W/direct" "${list[@]}"
-  echo "bench: cluster (16 tasks x 1 thread, 2 at a time): $(secs "$farm") s"
+  same "$W/out/chunks" "$W/direct" "${list[@]}"
   echo "bench: direct (rt render --frames 0-15 --threads 2): $(secs "$direct") s"
-  awk -v c="$farm" -v d="$direct" 'BEGIN {
-    printf "bench: cluster/direct = %.2f; overhead per frame = %.3f s\n", c / d, (c - d) / 16000 }'
+  echo "bench: cluster, 16 one-frame tasks x 1 thread, 2 at a time: $(secs "$farm") s"
+  echo "bench: cluster, 2 tasks of 8 frames (--chunk auto/2) x 1 thread: $(secs "$chunked") s"
+  awk -v c="$farm" -v k="$chunked" -v d="$direct" 'BEGIN {
+    printf "bench: one frame a task: cluster/direct = %.2f, overhead %.3f s a frame\n", c / d, (c - d) / 16000
+    printf "bench: chunks of 8:      cluster/direct = %.2f, overhead %.3f s a frame\n", k / d, (k - d) / 16000 }'
 }
 
 # --- main --------------------------------------------------------------------
