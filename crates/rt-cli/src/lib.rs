@@ -174,15 +174,13 @@ fn render(args: &RenderArgs) -> Result<(), ExitCode> {
     let bar = parallel::progress_bar(0, progress);
     let start = Instant::now();
     for (done, frame) in farm::chunk_frames(range, k, n).enumerate() {
-        bar.set_message(format!(" frame {frame} ({} of {count})", done + 1));
         let path = pattern.path(frame);
-        render_frame(
-            &job,
-            frame,
-            Destination::File(&path),
-            None,
-            Some((&bar, count)),
-        )?;
+        let frames = FrameProgress {
+            bar: &bar,
+            done: done as u64,
+            count,
+        };
+        render_frame(&job, frame, Destination::File(&path), None, Some(frames))?;
     }
     bar.finish_and_clear();
     if !args.quiet {
@@ -199,15 +197,37 @@ fn render(args: &RenderArgs) -> Result<(), ExitCode> {
     Ok(())
 }
 
+/// Where a frame stands in a range of frames: the range's one progress bar, the
+/// frames before it and their number.
+#[derive(Clone, Copy)]
+struct FrameProgress<'a> {
+    bar: &'a indicatif::ProgressBar,
+    done: u64,
+    count: u64,
+}
+
+impl FrameProgress<'_> {
+    /// Sizes the bar for frames of `rows` rows and names this frame on it.
+    fn start(&self, frame: u32, rows: u32) {
+        self.bar.set_length(self.count * u64::from(rows));
+        self.bar.set_position(self.done * u64::from(rows));
+        self.bar.set_message(format!(
+            " frame {frame} ({} of {})",
+            self.done + 1,
+            self.count
+        ));
+    }
+}
+
 /// Renders frame `frame` of the job's scene (the tile `tile`, as `(K, N, the
-/// variable K came from)`, if given) and writes it to `destination`. `frames` is
-/// the bar of a range of frames and their number, if this is one of them.
+/// variable K came from)`, if given) and writes it to `destination`. `frames` says
+/// where it stands in a range of frames, if it is one of them.
 fn render_frame(
     job: &Job<'_>,
     frame: u32,
     destination: Destination<'_>,
     tile: Option<(u32, u32, Option<&str>)>,
-    frames: Option<(&indicatif::ProgressBar, u64)>,
+    frames: Option<FrameProgress<'_>>,
 ) -> Result<(), ExitCode> {
     let args = job.args;
     let format = job.format;
@@ -278,11 +298,11 @@ fn render_frame(
     if let (true, Destination::File(path)) = (args.resume, destination) {
         if output::is_complete_image(path, format, image.width, image.height) {
             let line = format!("frame {frame}: {} is complete, skipped", path.display());
-            if let Some((bar, count)) = frames {
-                bar.set_length(count * u64::from(region.height));
-                bar.inc(u64::from(region.height));
+            if let Some(progress) = frames {
+                progress.start(frame, region.height);
+                progress.bar.inc(u64::from(region.height));
             }
-            print_line(args.quiet, frames.map(|f| f.0), &line);
+            print_line(args.quiet, frames.map(|f| f.bar), &line);
             return Ok(());
         }
     }
@@ -293,9 +313,9 @@ fn render_frame(
     let renderer = Renderer::new(&loaded.scene, image);
     let own_bar;
     let bar = match frames {
-        Some((bar, count)) => {
-            bar.set_length(count * u64::from(region.height));
-            bar
+        Some(progress) => {
+            progress.start(frame, region.height);
+            progress.bar
         }
         None => {
             let show = !args.quiet && std::io::stderr().is_terminal();
@@ -369,7 +389,7 @@ fn render_frame(
         threads,
         elapsed,
     ) + &part;
-    print_line(args.quiet, frames.map(|f| f.0), &line);
+    print_line(args.quiet, frames.map(|f| f.bar), &line);
     Ok(())
 }
 

@@ -189,7 +189,8 @@ impl Default for Aggregate {
 impl Aggregate {
     /// An aggregate of the given solids (and the hierarchy over them).
     pub fn new(solids: Vec<Solid>) -> Self {
-        let (bounded, unbounded): (Vec<(u32, Solid)>, Vec<(u32, Solid)>) = solids
+        type Numbered = Vec<(u32, Solid)>;
+        let (bounded, unbounded): (Numbered, Numbered) = solids
             .into_iter()
             .enumerate()
             .map(|(i, s)| (u32::try_from(i).unwrap_or(u32::MAX), s))
