@@ -393,6 +393,17 @@ pub(crate) fn read_header(path: &std::path::Path) -> Result<PartFile, PartError>
         ));
     };
     let info = ImageInfo::from_text(&text.to_string()).map_err(|e| PartError::new(path, e))?;
+    if u64::from(info.width) * u64::from(info.height) > crate::MAX_FILM_PIXELS {
+        return Err(PartError::new(
+            path,
+            format!(
+                "it is a part of a {}x{} image, more than the {} pixels (16384 x 16384) one image may hold",
+                info.width,
+                info.height,
+                crate::MAX_FILM_PIXELS
+            ),
+        ));
+    }
     let display = header.shared_attributes.display_window;
     if display.position != Vec2(0, 0)
         || display.size != Vec2(info.width as usize, info.height as usize)

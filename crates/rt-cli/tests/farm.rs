@@ -284,6 +284,67 @@ fn merge_refuses_parts_that_do_not_make_one_image() {
     refused(&[a, c], 3, "leave 14 of the image's 1200 pixels uncovered");
 }
 
+/// Writes a 1 x 1 EXR part at (0, 0) that claims, in its record and its display
+/// window, to belong to a `width` x `height` image.
+fn claimed_part(path: &Path, record: &str, width: usize, height: usize) {
+    use exr::prelude::*;
+    let mut attributes = LayerAttributes::named("rgb");
+    attributes.other.insert(
+        Text::from("rtImage"),
+        AttributeValue::Text(Text::new_or_none(record).unwrap()),
+    );
+    let channels = SpecificChannels::rgb(|_: Vec2<usize>| (0.5f32, 0.5f32, 0.5f32));
+    let layer = Layer::new((1, 1), attributes, Encoding::SMALL_LOSSLESS, channels);
+    let whole = IntegerBounds::from_dimensions((width, height));
+    Image::new(ImageAttributes::new(whole), layer)
+        .write()
+        .to_file(path)
+        .unwrap();
+}
+
+/// The `rtImage` record of an EXR written by rt.
+fn record_of(path: &Path) -> String {
+    let meta = exr::meta::MetaData::read_from_file(path, false).unwrap();
+    match meta.headers[0]
+        .own_attributes
+        .other
+        .get(&exr::prelude::Text::from("rtImage"))
+    {
+        Some(exr::prelude::AttributeValue::Text(t)) => t.to_string(),
+        other => panic!("no record: {other:?}"),
+    }
+}
+
+#[test]
+fn merge_refuses_parts_that_claim_a_huge_image_before_decoding_them() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let real = d.join("real.exr");
+    ok(render(
+        "scenes/chessboard.toml",
+        &real,
+        &["--width", "40", "--height", "30"],
+    ));
+    let record = record_of(&real);
+    assert!(record.contains("size 40x30"), "{record}");
+    let huge = d.join("huge.exr");
+    claimed_part(
+        &huge,
+        &record.replace("size 40x30", "size 100000x100000"),
+        100_000,
+        100_000,
+    );
+    refused(&[huge], 4, "more than the 268435456 pixels");
+    // A record that does not match the display window.
+    let lying = d.join("lying.exr");
+    claimed_part(&lying, &record, 41, 30);
+    refused(&[lying], 4, "display window");
+    // A damaged record.
+    let damaged = d.join("damaged.exr");
+    claimed_part(&damaged, &record.replace("aa ", "aa x"), 40, 30);
+    refused(&[damaged], 4, "bad `aa");
+}
+
 #[test]
 fn task_indices_come_from_the_farm_s_environment() {
     let dir = tempfile::tempdir().unwrap();
