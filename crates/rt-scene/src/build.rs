@@ -69,6 +69,18 @@ impl BuildError {
         }
     }
 
+    /// Where the problem is, in the composition's address space.
+    pub(crate) fn span(&self) -> Range<usize> {
+        self.span.clone()
+    }
+
+    /// The same problem with its span moved `by` bytes back: from the composition's
+    /// address space into the text it lies in.
+    pub(crate) fn shifted_back(mut self, by: usize) -> Self {
+        self.span = self.span.start.saturating_sub(by)..self.span.end.saturating_sub(by);
+        self
+    }
+
     pub(crate) fn with_help(mut self, help: impl Into<String>) -> Self {
         self.help = Some(help.into());
         self
@@ -105,8 +117,9 @@ const IOR_RANGE: (f64, f64) = (1.0, 9.0);
 pub(crate) struct Context<'p> {
     /// The frame of an animated scene (0 for a still).
     pub frame: u32,
-    /// The folder of the scene file.
-    pub base: &'p Path,
+    /// The folders of the scene's texts: relative paths start at the folder of the
+    /// file that names them.
+    pub bases: &'p crate::compose::Bases,
 }
 
 /// The largest zoom of the original's camera: beyond it the pixels' directions
@@ -262,6 +275,8 @@ pub(crate) fn build(file: &SceneFile, context: &Context<'_>) -> Result<LoadedSce
         image,
         tonemap,
         frames,
+        animated: false,
+        warnings: Vec::new(),
     })
 }
 
@@ -449,7 +464,11 @@ fn render_options(def: &RenderDef) -> Result<(TraceOptions, Rgb)> {
     ))
 }
 
-fn material(def: &MaterialDef, base: &Path, images: &mut Images) -> Result<Material> {
+fn material(
+    def: &MaterialDef,
+    bases: &crate::compose::Bases,
+    images: &mut Images,
+) -> Result<Material> {
     let matte = match &def.matte {
         Some(c) => unit_colour(c, "matte colour")?,
         None => Rgb::ONE,
@@ -478,14 +497,18 @@ fn material(def: &MaterialDef, base: &Path, images: &mut Images) -> Result<Mater
         m.ior = ior(i)?;
     }
     if let Some(t) = &def.texture {
-        m = m.with_matte_texture(texture(t, base, images)?);
+        m = m.with_matte_texture(texture(t, bases, images)?);
     }
     Ok(m)
 }
 
 /// A texture: the original's chess board or a 3D checker, in the solid's own
 /// coordinates.
-fn texture(def: &Spanned<TextureDef>, base: &Path, images: &mut Images) -> Result<Texture> {
+fn texture(
+    def: &Spanned<TextureDef>,
+    bases: &crate::compose::Bases,
+    images: &mut Images,
+) -> Result<Texture> {
     let t = def.get_ref();
     let need = |key: &str, kind: &str| {
         BuildError::new(
@@ -523,7 +546,8 @@ fn texture(def: &Spanned<TextureDef>, base: &Path, images: &mut Images) -> Resul
     match t.kind {
         TextureKind::Image => {
             let file = t.file.as_ref().ok_or_else(|| need("file", "image"))?;
-            let texels = load_texels(images, &base.join(file.get_ref()), file.span())?;
+            let path = bases.at(file.span().start).join(file.get_ref());
+            let texels = load_texels(images, &path, file.span())?;
             let mapping = match t.mapping.as_ref().map(|m| (m.get_ref().as_str(), m.span())) {
                 None | Some(("planar", _)) => {
                     let u = t.u_edge.as_ref().map_or(DVec3::X, vec3);
@@ -723,8 +747,8 @@ struct Builder<'a> {
     stack: Vec<&'a str>,
     /// The frame being built.
     frame: u32,
-    /// The scene file's folder.
-    base: PathBuf,
+    /// The folders of the scene's texts.
+    bases: crate::compose::Bases,
     /// Mesh files loaded so far: instances share one mesh and one BVH.
     meshes: HashMap<MeshKey, Arc<Mesh>>,
     /// Named solids built so far, by name and inherited material: every further use
@@ -752,7 +776,7 @@ impl<'a> Builder<'a> {
         for (name, def) in &file.materials {
             let tag = SurfaceTag::try_from(materials.len())
                 .map_err(|_| BuildError::new(name.span(), "too many materials", "here"))?;
-            materials.push(material(def.get_ref(), context.base, &mut images)?);
+            materials.push(material(def.get_ref(), context.bases, &mut images)?);
             material_tags.insert(name.get_ref().as_str(), tag);
         }
         let solids: HashMap<_, _> = file
@@ -768,7 +792,7 @@ impl<'a> Builder<'a> {
             materials,
             stack: Vec::new(),
             frame: context.frame,
-            base: context.base.to_path_buf(),
+            bases: context.bases.clone(),
             meshes: HashMap::new(),
             built: HashMap::new(),
             limits,
@@ -1104,7 +1128,7 @@ impl<'a> Builder<'a> {
                     )
                     .with_help("a mesh file's texture coordinates are read from the file (`vt` in OBJ, `u` and `v` per vertex in PLY)"));
                 }
-                let path = self.base.join(file.get_ref());
+                let path = self.bases.at(file.span().start).join(file.get_ref());
                 let key = (path.clone(), tag, own_tag, compact, smooth);
                 if let Some(mesh) = self.meshes.get(&key) {
                     return Ok(Arc::clone(mesh));
@@ -1499,7 +1523,7 @@ fn shape_keys(node: &NodeDef) -> Vec<(&'static str, Range<usize>)> {
 /// The known name nearest to `name` by edit distance, if it is a plausible typo.
 /// Names longer than [`NAME_CHARS`] characters get no suggestion (the distance costs
 /// the product of the lengths), nor do names whose lengths alone differ too much.
-fn closest_name<'n>(name: &str, known: impl Iterator<Item = &'n str>) -> Option<&'n str> {
+pub(crate) fn closest_name<'n>(name: &str, known: impl Iterator<Item = &'n str>) -> Option<&'n str> {
     let len = name.chars().count();
     if len > NAME_CHARS {
         return None;

@@ -188,14 +188,18 @@ impl SceneError {
 
     /// A TOML syntax or type error from the deserializer.
     pub(crate) fn from_toml(file: &str, src: &str, err: &toml::de::Error) -> Self {
-        let text = err.message().trim_end();
+        Self::from_toml_parts(file, src, err.message(), err.span().unwrap_or(0..0))
+    }
+
+    /// A TOML syntax or type error, given by its message and its span in `src`.
+    pub(crate) fn from_toml_parts(file: &str, src: &str, message: &str, span: Range<usize>) -> Self {
+        let text = message.trim_end();
         // serde's "invalid type: string \"a\", expected f64" reads best with the
         // expectation as the label under the snippet, both in a TOML file's words.
         let (what, expected) = match text.split_once(", expected ") {
             Some((what, expected)) => (what, Some(expected)),
             None => (text, None),
         };
-        let span = err.span().unwrap_or(0..0);
         let at = |r: std::ops::Range<usize>| src.get(r).unwrap_or("");
         let value = at(span.clone()).trim();
         let before = at(0..span.start).trim_end();
@@ -242,7 +246,14 @@ impl SceneError {
             }
             (_, None) => (toml_message(what), "here".to_owned()),
         };
-        Self::invalid(file, src, span, message, label, None)
+        let help = if what.starts_with("unknown field") || what.starts_with("unknown variant") {
+            did_you_mean(what, expected.unwrap_or(""))
+        } else if what == "invalid type: map" && expected == Some("a string") {
+            name_hint(src, span.start)
+        } else {
+            None
+        };
+        Self::invalid(file, src, span, message, label, help)
     }
 
     /// The same error as one of kind `kind` (an image file that cannot be read,
@@ -274,6 +285,89 @@ impl SceneError {
             Some((line, col)) => format!("{}:{line}:{col}: {}", d.file, d.message),
             None => d.message.clone(),
         }
+    }
+}
+
+/// Names other renderers give keys of rt's (POV-Ray's camera `location`, `look_at`
+/// and `angle`, pbrt's `LookAt` and `fov`, British spelling), and rt's key for each.
+const FOREIGN_KEYS: [(&str, &str); 8] = [
+    ("location", "eye"),
+    ("look_at", "target"),
+    ("look-at", "target"),
+    ("lookat", "target"),
+    ("angle", "fov"),
+    ("from", "eye"),
+    ("to", "target"),
+    ("colour", "color"),
+];
+
+/// The words between backticks in `text`, in order.
+fn quoted(text: &str) -> impl Iterator<Item = &str> {
+    text.split('`').skip(1).step_by(2)
+}
+
+/// "did you mean ...?" for an unknown key or value (`what`: serde's "unknown field
+/// `x`"), among the keys or values `expected` lists, if one is near or is rt's name
+/// for what another renderer calls `x`.
+fn did_you_mean(what: &str, expected: &str) -> Option<String> {
+    let found = quoted(what).next()?;
+    let known: Vec<&str> = quoted(expected).collect();
+    let foreign = FOREIGN_KEYS
+        .iter()
+        .find(|(theirs, ours)| *theirs == found && known.contains(ours));
+    if let Some((theirs, ours)) = foreign {
+        return Some(format!(
+            "did you mean `{ours}`? (rt's name for what other renderers call `{theirs}`)"
+        ));
+    }
+    let near = crate::build::closest_name(found, known.iter().copied())?;
+    Some(format!("did you mean `{}`?", crate::text::shown(near)))
+}
+
+/// How far back [`name_hint`] looks for the key a value belongs to.
+const HINT_LOOKBACK: usize = 4096;
+
+/// The help for a table written where a name belongs (`material = { matte = ... }`,
+/// `difference = [{ cube = ... }]`), found by the key before the table at `at`.
+fn name_hint(src: &str, at: usize) -> Option<String> {
+    let mut start = at.saturating_sub(HINT_LOOKBACK).min(src.len());
+    while !src.is_char_boundary(start) {
+        start -= 1;
+    }
+    let before = src.get(start..at)?;
+    // Back over whole values inside an array, to the `=` of the key it belongs to.
+    let mut depth = 0usize;
+    let mut eq = None;
+    for (i, c) in before.char_indices().rev() {
+        match c {
+            '}' | ']' => depth += 1,
+            '{' => depth = depth.saturating_sub(1),
+            '[' if depth == 0 => {}
+            '[' => depth -= 1,
+            '=' if depth == 0 => {
+                eq = Some(i);
+                break;
+            }
+            _ => {}
+        }
+    }
+    let key = before[..eq?]
+        .trim_end()
+        .rsplit(|c: char| !(c.is_alphanumeric() || c == '-' || c == '_'))
+        .next()?;
+    match key {
+        "material" => Some(
+            "`material` takes the name of a material: define it as a table \
+             `[materials.NAME]` and write `material = \"NAME\"` here"
+                .to_owned(),
+        ),
+        "solid" | "complement" | "union" | "intersection" | "difference" | "group" => {
+            Some(format!(
+                "`{key}` takes names of solids, not solids written in place: define each as \
+                 a table `[solids.NAME]` and write its name here in quotes"
+            ))
+        }
+        _ => None,
     }
 }
 

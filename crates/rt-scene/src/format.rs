@@ -15,6 +15,10 @@ use std::fmt;
 #[serde(deny_unknown_fields, rename_all = "kebab-case")]
 pub(crate) struct SceneFile {
     pub version: Option<Spanned<i64>>,
+    /// Read by `compose.rs` before this schema is (and taken out of the tree): here
+    /// so that the keys an unknown key is told of include it.
+    #[allow(dead_code)]
+    pub include: Option<de::IgnoredAny>,
     pub image: Option<ImageDef>,
     pub camera: Option<Spanned<CameraDef>>,
     pub render: Option<RenderDef>,

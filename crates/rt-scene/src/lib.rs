@@ -13,6 +13,7 @@
 #![forbid(unsafe_code)]
 
 mod build;
+mod compose;
 mod error;
 mod files;
 mod format;
@@ -21,6 +22,13 @@ pub use graph::MAX_TREE_DEPTH;
 mod import;
 mod texels;
 mod text;
+mod warnings;
+
+pub use compose::{
+    Composition, MAX_COMPOSED_BYTES, MAX_INCLUDE_DEPTH, MAX_INCLUDED_FILES, MAX_OVERRIDE_BYTES,
+    MAX_OVERRIDES, OVERRIDE_NAME, Options,
+};
+pub use warnings::{Warning, WarningKind};
 
 pub use error::{ErrorKind, SceneError};
 pub use files::{MAX_MTL_BYTES, MAX_PIPED_MESH_BYTES, MAX_SCENE_BYTES};
@@ -45,6 +53,10 @@ pub struct LoadedScene {
     /// The number of frames of an animated scene (`[animation] frames`), if it gives
     /// one.
     pub frames: Option<u32>,
+    /// Whether any solid has `animate` steps (else every frame is frame 0).
+    pub animated: bool,
+    /// What is valid but likely a mistake (a scene that can only be black).
+    pub warnings: Vec<Warning>,
 }
 
 /// Reads and builds the scene file at `path` (its first frame).
@@ -131,12 +143,50 @@ pub fn parse(src: &str, name: &str) -> Result<LoadedScene, SceneError> {
 
 /// [`parse`] for frame `frame` of an animated scene.
 pub fn parse_frame(src: &str, name: &str, frame: u32) -> Result<LoadedScene, SceneError> {
-    let file: format::SceneFile =
-        toml::from_str(src).map_err(|e| SceneError::from_toml(name, src, &e))?;
-    build::check_frame(&file, frame, name)?;
-    let base = match Path::new(name).parent() {
-        Some(p) if !p.as_os_str().is_empty() => p,
-        _ => Path::new("."),
+    let source = SceneSource {
+        name: name.to_owned(),
+        text: src.to_owned(),
     };
-    build::build(&file, &build::Context { frame, base }).map_err(|e| e.into_error(name, src))
+    parse_frame_with(source, frame, &Options::default())
+}
+
+/// Builds frame `frame` of the scene `source` with `options`: the files it includes
+/// are read (relative to the folder of the file that includes them) and the
+/// overrides applied. A front end that builds many frames makes one [`Composition`]
+/// and asks it for each, so that included files are read once.
+pub fn parse_frame_with(
+    source: SceneSource,
+    frame: u32,
+    options: &Options,
+) -> Result<LoadedScene, SceneError> {
+    Composition::new(source, options)?.frame(frame)
+}
+
+impl Composition {
+    /// Builds frame `frame` of the composed scene: every solid's `animate` steps are
+    /// applied `frame` times after its `transform`.
+    pub fn frame(&self, frame: u32) -> Result<LoadedScene, SceneError> {
+        use serde::Deserialize;
+        let sources = self.sources();
+        let tree = self.tree()?;
+        let file = format::SceneFile::deserialize(toml::de::Deserializer::from(tree))
+            .map_err(|e| sources.toml_error(&e))?;
+        build::check_frame(&file, frame, self.name())?;
+        let bases = sources.bases();
+        let mut loaded = build::build(
+            &file,
+            &build::Context {
+                frame,
+                bases: &bases,
+            },
+        )
+        .map_err(|e| sources.build_error(e))?;
+        loaded.animated = file
+            .solids
+            .values()
+            .chain(&file.objects)
+            .any(|n| !n.get_ref().animate.is_empty());
+        loaded.warnings = warnings::of_scene(&loaded.scene, self.name());
+        Ok(loaded)
+    }
 }
