@@ -34,6 +34,9 @@ pub enum Command {
     Check {
         /// The scene file (TOML); `-` reads it from standard input.
         scene: PathBuf,
+        /// Overrides and warnings (see `SceneArgs`).
+        #[command(flatten)]
+        scene_args: SceneArgs,
     },
     /// Merge EXR parts rendered with --tile or --region (in any order, on any
     /// machines) into the whole image: the same bytes as rendering it in one go.
@@ -258,7 +261,29 @@ pub struct RenderArgs {
     /// Print nothing but errors.
     #[arg(short, long)]
     pub quiet: bool,
+    /// Overrides and warnings (see `SceneArgs`).
+    #[command(flatten)]
+    pub scene_args: SceneArgs,
 }
+
+// --- Scene composition and warnings (issue 20, items 4 and 5) ---------------------
+
+/// The arguments `rt render` and `rt check` share about the scene: overrides of its
+/// values, and what warnings do.
+#[derive(Clone, Debug, Default, PartialEq, Eq, Args)]
+pub struct SceneArgs {
+    /// Override a value of the scene: KEY=VALUE, KEY a path such as `camera.fov`,
+    /// `lights[0].color` or `materials.red.matte`, VALUE a TOML value (`40`,
+    /// `[1, 1, 1]`, `"red"`). Repeatable; applied in order, after included files are
+    /// merged.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
+    /// Make warnings errors: exit 3 instead of rendering.
+    #[arg(long)]
+    pub deny_warnings: bool,
+}
+
+// --- end of scene composition and warnings ----------------------------------------
 
 /// An inclusive range of frames with a step.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

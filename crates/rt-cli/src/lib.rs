@@ -18,7 +18,7 @@ mod stats;
 
 pub use args::{
     Cli, Command, CompatArg, FormatArg, FrameRange, MAX_TASKS, MergeArgs, PassArg, Region,
-    RenderArgs, TaskSplit, ToneMapArg,
+    RenderArgs, SceneArgs, TaskSplit, ToneMapArg,
 };
 pub use merge::MAX_PARTS;
 pub use output::{OutputFormat, PngCompression, png_bytes, write_image};
@@ -45,7 +45,7 @@ pub fn run(cli: Cli) -> ExitCode {
     interrupt::install();
     let result = match cli.command {
         Command::Render(args) => render(&args),
-        Command::Check { scene } => check(&scene),
+        Command::Check { scene, scene_args } => check(&scene, &scene_args),
         Command::Merge(args) => merge::run(&args),
     };
     match result {
@@ -55,12 +55,108 @@ pub fn run(cli: Cli) -> ExitCode {
 }
 
 /// `rt check`.
-fn check(scene: &Path) -> Result<(), ExitCode> {
-    let source = rt_scene::read_source(scene).map_err(scene_error)?;
-    rt_scene::parse(&source.text, &source.name).map_err(scene_error)?;
-    eprintln!("{}: ok", source.name);
+fn check(scene: &Path, scene_args: &SceneArgs) -> Result<(), ExitCode> {
+    let composition = compose(scene, scene_args)?;
+    let loaded = composition.frame(0).map_err(scene_error)?;
+    report_warnings(&loaded.warnings, scene_args, false)?;
+    eprintln!("{}: ok", composition.name());
     Ok(())
 }
+
+// --- Scene composition and warnings (issue 20, items 4 and 5) ---------------------
+
+/// Reads the scene file at `scene` and every file it includes, with the command
+/// line's overrides.
+fn compose(scene: &Path, scene_args: &SceneArgs) -> Result<rt_scene::Composition, ExitCode> {
+    let source = rt_scene::read_source(scene).map_err(scene_error)?;
+    let options = rt_scene::Options::default().with_overrides(scene_args.set.clone());
+    rt_scene::Composition::new(source, &options).map_err(scene_error)
+}
+
+/// The hash of everything a scene's text depends on, for the EXR record: the scene
+/// file's bytes alone when it includes nothing and nothing is overridden (as before
+/// `include` and `--set`), else every text, each after its length.
+fn composition_hash(composition: &rt_scene::Composition) -> u64 {
+    let texts: Vec<(&str, &str)> = composition.texts().collect();
+    match texts[..] {
+        [(_, text)] => exr::fnv1a64(text.as_bytes()),
+        _ => {
+            let mut bytes = Vec::new();
+            for (name, text) in texts {
+                for part in [name, text] {
+                    bytes.extend_from_slice(&(part.len() as u64).to_le_bytes());
+                    bytes.extend_from_slice(part.as_bytes());
+                }
+            }
+            exr::fnv1a64(&bytes)
+        }
+    }
+}
+
+/// The warnings of the command line itself about a render of `loaded` with `args`.
+fn render_warnings(
+    loaded: &LoadedScene,
+    args: &RenderArgs,
+    format: OutputFormat,
+) -> Vec<rt_scene::Warning> {
+    use rt_scene::{Warning, WarningKind};
+    let mut out = Vec::new();
+    if args.frames.is_some() && !loaded.animated {
+        out.push(Warning::new(
+            WarningKind::NoAnimation,
+            format!(
+                "--frames: {} has no `animate` steps, so every frame is the same image",
+                args.scene.display()
+            ),
+        ));
+    }
+    if format == OutputFormat::Exr {
+        for (flag, given) in [
+            ("--tonemap", args.tonemap.is_some()),
+            ("--exposure", args.exposure.is_some()),
+        ] {
+            if given {
+                out.push(Warning::new(
+                    WarningKind::IgnoredFlag,
+                    format!(
+                        "{flag} is ignored: an EXR holds linear values (tone-map them with `rt merge` to a .png, or render to .png)"
+                    ),
+                ));
+            }
+        }
+    }
+    out
+}
+
+/// Prints `warnings`, one line each (unless `quiet`); with `--deny-warnings` they
+/// are errors, and the exit code is 3.
+fn report_warnings(
+    warnings: &[rt_scene::Warning],
+    scene_args: &SceneArgs,
+    quiet: bool,
+) -> Result<(), ExitCode> {
+    if scene_args.deny_warnings && !warnings.is_empty() {
+        for w in warnings {
+            eprintln!("error: {w} (a warning, made an error by --deny-warnings)");
+        }
+        return Err(ExitCode::from(EXIT_INVALID_SCENE));
+    }
+    if !quiet {
+        for w in warnings {
+            eprintln!("warning: {w}");
+        }
+    }
+    Ok(())
+}
+
+/// Whether errors are shown boxed, with the excerpt underlined: only on a terminal
+/// that is not `TERM=dumb` (logs, pipes and editors get the one-line form).
+fn fancy_errors() -> bool {
+    std::io::stderr().is_terminal()
+        && std::env::var_os("TERM").is_some_and(|term| !term.is_empty() && term != "dumb")
+}
+
+// --- end of scene composition and warnings ----------------------------------------
 
 /// Prints `message` as a usage error and gives its exit code.
 pub(crate) fn usage(message: impl std::fmt::Display) -> ExitCode {
@@ -105,8 +201,10 @@ pub(crate) fn output_format(
 /// One `rt render`: the scene's text, read once for every frame, and what to write.
 struct Job<'a> {
     args: &'a RenderArgs,
-    source: rt_scene::SceneSource,
+    composition: rt_scene::Composition,
     scene_hash: u64,
+    /// Whether the warnings have been reported (with the first frame built).
+    warned: std::cell::Cell<bool>,
     format: OutputFormat,
     passes: Vec<args::PassArg>,
 }
@@ -129,14 +227,15 @@ fn render(args: &RenderArgs) -> Result<(), ExitCode> {
             "--frames writes one file a frame: `-o -` (standard output) takes one image",
         ));
     }
-    let source = rt_scene::read_source(&args.scene).map_err(scene_error)?;
+    let composition = compose(&args.scene, &args.scene_args)?;
     let mut passes = args.passes.clone();
     passes.sort_unstable();
     passes.dedup();
     let job = Job {
         args,
-        scene_hash: exr::fnv1a64(source.text.as_bytes()),
-        source,
+        scene_hash: composition_hash(&composition),
+        composition,
+        warned: std::cell::Cell::new(false),
         format,
         passes,
     };
@@ -231,8 +330,7 @@ fn render_frame(
 ) -> Result<(), ExitCode> {
     let args = job.args;
     let format = job.format;
-    let loaded =
-        rt_scene::parse_frame(&job.source.text, &job.source.name, frame).map_err(scene_error)?;
+    let loaded = job.composition.frame(frame).map_err(scene_error)?;
     // The whole range is checked with its first frame, so that a range that runs past
     // the scene's end renders nothing (`parse_frame` rejects a frame past it).
     if let Some(problem) = args
@@ -240,6 +338,11 @@ fn render_frame(
         .and_then(|range| rt_scene::frame_problem(range.final_frame(), loaded.frames))
     {
         return Err(usage(problem));
+    }
+    if !job.warned.replace(true) {
+        let mut warnings = loaded.warnings.clone();
+        warnings.extend(render_warnings(&loaded, args, format));
+        report_warnings(&warnings, &args.scene_args, args.quiet)?;
     }
     if let Destination::File(path) = destination {
         if let Err(err) = output::check_folder(path) {
@@ -337,7 +440,7 @@ fn render_frame(
     let info = exr::ImageInfo {
         width: image.width,
         height: image.height,
-        scene_name: job.source.name.clone(),
+        scene_name: job.composition.name().to_owned(),
         scene_hash: job.scene_hash,
         frame,
         aa: image.aa,
@@ -484,6 +587,13 @@ fn scene_error(err: rt_scene::SceneError) -> ExitCode {
             return ExitCode::from(EXIT_USAGE);
         }
     };
-    eprintln!("{:?}", Report::new(err));
+    if fancy_errors() {
+        eprintln!("{:?}", Report::new(err));
+    } else {
+        eprintln!("{}", err.one_line());
+        if let Some(help) = miette::Diagnostic::help(&err) {
+            eprintln!("help: {help}");
+        }
+    }
     ExitCode::from(code)
 }

@@ -454,7 +454,12 @@ impl IncludeReader {
         };
         for (name, span) in self.includes(index)? {
             let origin = &self.sources.origins[index];
-            let path = origin.base.join(&name);
+            // Named as the user would: `sub/a.toml`, not `./sub/a.toml`.
+            let path = if origin.base == Path::new(".") {
+                PathBuf::from(&name)
+            } else {
+                origin.base.join(&name)
+            };
             let id = identity(&path);
             if let Some(from) = stack.iter().position(|(s, _)| s.as_ref() == Some(&id)) {
                 let chain: Vec<String> = stack[from..]
@@ -464,10 +469,13 @@ impl IncludeReader {
                 let first = &self.sources.origins[stack[from].1].name;
                 return Err(self.sources.invalid(
                     span,
-                    format!("include cycle: {} includes {first} again", chain.join(" includes ")),
+                    format!(
+                        "include cycle: {} includes `{first}` again",
+                        chain.join(" includes ")
+                    ),
                     "included again here".to_owned(),
                     Some(format!(
-                        "{first} is where the cycle starts; a file may include another only once on each path"
+                        "the cycle starts at `{first}`; a file may not include itself, directly or through others"
                     )),
                 ));
             }
@@ -622,8 +630,13 @@ fn merge<'i>(
 ) -> Result<(), SceneError> {
     for (key, value) in from {
         let name = key.get_ref().to_string();
-        let Some(existing) = into.get_mut(name.as_str()) else {
+        let Some((first, _)) = into.get_key_value(name.as_str()) else {
             into.insert(key, value);
+            continue;
+        };
+        let first = first.span();
+        let value_span = value.span();
+        let Some(existing) = into.get_mut(name.as_str()) else {
             continue;
         };
         match (existing.get_mut(), value.into_inner()) {
@@ -640,10 +653,10 @@ fn merge<'i>(
                 // Every file may say its version; one this build does not read is kept,
                 // for the build to refuse at its place.
                 if old.as_str() == "1" && new.as_str() != "1" {
-                    *existing = Spanned::new(key.span(), DeValue::Integer(new));
+                    *existing = Spanned::new(value_span, DeValue::Integer(new));
                 }
             }
-            _ => return Err(duplicate(&name, existing.span(), key.span(), sources)),
+            _ => return Err(duplicate(&name, first, key.span(), sources)),
         }
     }
     Ok(())
@@ -661,11 +674,14 @@ fn merge_table<'i>(
 ) -> Result<(), SceneError> {
     for (key, value) in from {
         let full = format!("{path}.{}", crate::text::shown(key.get_ref()));
-        let Some(existing) = into.get_mut(key.get_ref().as_ref()) else {
+        let Some((first, _)) = into.get_key_value(key.get_ref().as_ref()) else {
             into.insert(key, value);
             continue;
         };
-        let first = existing.span();
+        let first = first.span();
+        let Some(existing) = into.get_mut(key.get_ref().as_ref()) else {
+            continue;
+        };
         match (named, existing.get_mut(), value.into_inner()) {
             (false, DeValue::Table(table), DeValue::Table(more)) => {
                 merge_table(table, more, &full, false, sources)?;

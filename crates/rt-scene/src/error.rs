@@ -4,6 +4,7 @@
 use crate::text::escaped;
 use miette::{Diagnostic, MietteError, MietteSpanContents, SourceCode, SourceSpan, SpanContents};
 use std::ops::Range;
+use std::path::Path;
 
 /// Which kind of failure a [`SceneError`] is; front ends map it to an exit code.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -135,9 +136,23 @@ impl SceneError {
                 format!("the mesh file named here is invalid: {}", inner.one_line())
             }
         };
-        let mut err = Self::invalid(file, src, span, message, "this file".to_owned(), None);
+        // The repository's large models are not in git.
+        let help = (kind == ErrorKind::Io
+            && Path::new(inner.file())
+                .components()
+                .any(|c| c.as_os_str() == "models"))
+        .then(|| {
+            "a model of the repository's scenes? they are not in git: \
+             `cargo xtask fetch-models` downloads them into models/"
+                .to_owned()
+        });
+        let mut err = Self::invalid(file, src, span, message, "this file".to_owned(), help);
         err.0.kind = kind;
-        err.0.related.push(inner);
+        // A file that cannot be read has nothing to show beyond the message, which
+        // already says why: it is reported once. An invalid one shows its own excerpt.
+        if kind != ErrorKind::Io {
+            err.0.related.push(inner);
+        }
         err
     }
 
