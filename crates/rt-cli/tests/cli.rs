@@ -508,3 +508,178 @@ fn an_image_of_more_than_16384_squared_pixels_is_refused_before_its_film_exists(
     );
     assert!(listing(dir.path()).is_empty());
 }
+
+// --- Scene composition, warnings and the one-line error form (issue 20) -----------
+
+/// A lit sphere in front of the default camera.
+const LIT_BALL: &str = "version = 1\n\
+    [[lights]]\nposition = [10, 10, 10]\ncolor = [1, 1, 1]\n\
+    [[objects]]\nsphere = { center = [0, 0, -10], radius = 1 }\n";
+
+#[test]
+fn errors_off_a_terminal_are_one_line_with_their_help() {
+    // Output is piped here, so stderr is not a terminal, whatever TERM says.
+    for term in [Some("dumb"), Some("xterm-256color"), None] {
+        let mut cmd = rt();
+        cmd.arg("check")
+            .arg(repo("tests/bad-scenes/unknown-material.toml"));
+        match term {
+            Some(t) => cmd.env("TERM", t),
+            None => cmd.env_remove("TERM"),
+        };
+        let out = run(&mut cmd);
+        assert_eq!(out.status.code(), Some(3));
+        let text = stderr(&out);
+        let lines: Vec<&str> = text.lines().collect();
+        assert_eq!(lines.len(), 2, "{text}");
+        assert!(
+            lines[0].ends_with("unknown-material.toml:12:12: no material named `rde`"),
+            "{text}"
+        );
+        assert_eq!(lines[1], "help: did you mean `red`?");
+    }
+}
+
+#[test]
+fn a_missing_mesh_file_is_reported_once() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = dir.path().join("s.toml");
+    std::fs::write(&scene, "[[objects]]\nmesh = { file = \"gone.obj\" }\n").unwrap();
+    let out = run(rt().arg("check").arg(&scene));
+    assert_eq!(out.status.code(), Some(4));
+    let text = stderr(&out);
+    assert_eq!(text.matches("gone.obj").count(), 1, "{text}");
+    assert_eq!(text.lines().count(), 1, "{text}");
+}
+
+#[test]
+fn includes_and_overrides_from_the_command_line() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::create_dir(dir.path().join("lib")).unwrap();
+    std::fs::write(
+        dir.path().join("lib/red.toml"),
+        "[materials.red]\nmatte = [0.8, 0.1, 0.1]\n",
+    )
+    .unwrap();
+    let scene = dir.path().join("s.toml");
+    std::fs::write(
+        &scene,
+        format!("include = [\"lib/red.toml\"]\n{LIT_BALL}material = \"red\"\n"),
+    )
+    .unwrap();
+    let png = dir.path().join("s.png");
+    let out = run(rt().arg("render").arg(&scene).arg("-o").arg(&png).args([
+        "--set",
+        "image.width=8",
+        "--set",
+        "image.height = 6",
+    ]));
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert_eq!(image::open(&png).unwrap().to_rgb8().dimensions(), (8, 6));
+
+    let out = run(rt()
+        .arg("check")
+        .arg(&scene)
+        .args(["--set", "camera.zoom=x"]));
+    assert_eq!(out.status.code(), Some(3));
+    assert!(
+        stderr(&out).starts_with("--set:1:13: string values must be quoted"),
+        "{}",
+        stderr(&out)
+    );
+    let out = run(rt()
+        .arg("check")
+        .arg(&scene)
+        .args(["--set", "camera.zom=2"]));
+    assert_eq!(
+        stderr(&out),
+        "--set:1:8: unknown key `zom`\nhelp: did you mean `zoom`?\n"
+    );
+}
+
+#[test]
+fn warnings_are_printed_and_deny_warnings_makes_them_errors() {
+    let dir = tempfile::tempdir().unwrap();
+    let dark = dir.path().join("dark.toml");
+    std::fs::write(
+        &dark,
+        "[[objects]]\nsphere = { center = [0, 0, -10], radius = 1 }\n",
+    )
+    .unwrap();
+    let out = run(rt().arg("check").arg(&dark));
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert!(
+        stderr(&out).starts_with("warning: ") && stderr(&out).contains("no lights"),
+        "{}",
+        stderr(&out)
+    );
+    let out = run(rt().arg("check").arg(&dark).arg("--deny-warnings"));
+    assert_eq!(out.status.code(), Some(3), "{}", stderr(&out));
+    assert!(stderr(&out).starts_with("error: "), "{}", stderr(&out));
+    // Nothing is written when warnings are errors.
+    let png = dir.path().join("dark.png");
+    let out = run(rt().arg("render").arg(&dark).arg("-o").arg(&png).args([
+        "--width",
+        "4",
+        "--height",
+        "4",
+        "--deny-warnings",
+    ]));
+    assert_eq!(out.status.code(), Some(3));
+    assert!(!png.exists());
+    // `--quiet` silences warnings.
+    let out = run(rt()
+        .arg("render")
+        .arg(&dark)
+        .arg("-o")
+        .arg(&png)
+        .args(["--width", "4", "--height", "4", "--quiet"]));
+    assert!(out.status.success());
+    assert_eq!(stderr(&out), "");
+
+    // A scene lit and in view has none.
+    let lit = dir.path().join("lit.toml");
+    std::fs::write(&lit, LIT_BALL).unwrap();
+    let out = run(rt().arg("check").arg(&lit).arg("--deny-warnings"));
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert!(!stderr(&out).contains("warning"), "{}", stderr(&out));
+
+    // `--frames` on a scene without animation, once for the range.
+    let frames = dir.path().join("f##.png");
+    let out = run(rt()
+        .arg("render")
+        .arg(&lit)
+        .arg("-o")
+        .arg(&frames)
+        .args(["--width", "4", "--height", "4", "--frames", "0-2"]));
+    assert!(out.status.success(), "{}", stderr(&out));
+    let text = stderr(&out);
+    assert_eq!(text.matches("warning: --frames").count(), 1, "{text}");
+
+    // Flags an EXR ignores.
+    let exr = dir.path().join("lit.exr");
+    let out = run(rt().arg("render").arg(&lit).arg("-o").arg(&exr).args([
+        "--width",
+        "4",
+        "--height",
+        "4",
+        "--tonemap",
+        "srgb",
+        "--exposure",
+        "2",
+    ]));
+    assert!(out.status.success(), "{}", stderr(&out));
+    let text = stderr(&out);
+    assert!(text.contains("warning: --tonemap is ignored"), "{text}");
+    assert!(text.contains("warning: --exposure is ignored"), "{text}");
+    let out = run(rt().arg("render").arg(&lit).arg("-o").arg(&exr).args([
+        "--width",
+        "4",
+        "--height",
+        "4",
+        "--exposure",
+        "2",
+        "--deny-warnings",
+    ]));
+    assert_eq!(out.status.code(), Some(3));
+}

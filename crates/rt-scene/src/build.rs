@@ -1523,7 +1523,10 @@ fn shape_keys(node: &NodeDef) -> Vec<(&'static str, Range<usize>)> {
 /// The known name nearest to `name` by edit distance, if it is a plausible typo.
 /// Names longer than [`NAME_CHARS`] characters get no suggestion (the distance costs
 /// the product of the lengths), nor do names whose lengths alone differ too much.
-pub(crate) fn closest_name<'n>(name: &str, known: impl Iterator<Item = &'n str>) -> Option<&'n str> {
+pub(crate) fn closest_name<'n>(
+    name: &str,
+    known: impl Iterator<Item = &'n str>,
+) -> Option<&'n str> {
     let len = name.chars().count();
     if len > NAME_CHARS {
         return None;

@@ -340,7 +340,7 @@ impl Composition {
     ) -> Result<(), SceneError> {
         let origin = &self.sources.origins[o.origin];
         let at = |span: &Range<usize>| span.start + origin.offset..span.end + origin.offset;
-        let value_text = &origin.text[o.value_at..];
+        let value_text = origin.text[o.value_at..].trim_end();
         let value = DeValue::parse(value_text).map_err(|e| {
             let span = e.span().unwrap_or(0..0);
             SceneError::from_toml_parts(
@@ -350,6 +350,16 @@ impl Composition {
                 span.start + o.value_at..span.end + o.value_at,
             )
         })?;
+        if let Some(Step::Key(key, span)) = o.path.first() {
+            if key == "include" {
+                return Err(self.sources.invalid(
+                    at(span),
+                    "`include` cannot be overridden".to_owned(),
+                    "a key of the scene's files".to_owned(),
+                    Some("name the files to include in the scene file".to_owned()),
+                ));
+            }
+        }
         let mut value = Some(shift_value(value, origin.offset + o.value_at));
         let mut here = root;
         let mut shown = String::new();
@@ -693,7 +703,12 @@ fn merge_table<'i>(
 }
 
 /// The error for `what`, first defined at `first` and again at `again`.
-fn duplicate(what: &str, first: Range<usize>, again: Range<usize>, sources: &Sources) -> SceneError {
+fn duplicate(
+    what: &str,
+    first: Range<usize>,
+    again: Range<usize>,
+    sources: &Sources,
+) -> SceneError {
     let first_place = sources.place(first.start);
     let (first_file, _) = sources.local(first.clone());
     let (again_file, _) = sources.local(again.clone());
@@ -748,7 +763,7 @@ fn parse_path(arg: &str) -> Result<(Vec<Step>, usize), (Range<usize>, String, St
                 i += 1;
             }
             if i == start {
-                let (message, label) = if bytes.get(i) == Some(&b'=') || i == bytes.len() {
+                let (message, label) = if matches!(bytes.get(i), None | Some(b'=' | b'.' | b'[')) {
                     ("a key is missing", "expected a key such as `camera.fov`")
                 } else {
                     (
@@ -764,10 +779,7 @@ fn parse_path(arg: &str) -> Result<(Vec<Step>, usize), (Range<usize>, String, St
         // Array entries: `[N]`.
         while bytes.get(i) == Some(&b'[') {
             let open = i;
-            let digits = arg[i + 1..]
-                .bytes()
-                .take_while(u8::is_ascii_digit)
-                .count();
+            let digits = arg[i + 1..].bytes().take_while(u8::is_ascii_digit).count();
             let close = i + 1 + digits;
             let n = arg[i + 1..close].parse::<usize>().ok();
             match (n, bytes.get(close)) {
@@ -788,7 +800,7 @@ fn parse_path(arg: &str) -> Result<(Vec<Step>, usize), (Range<usize>, String, St
         match bytes.get(i) {
             Some(b'.') => i += 1,
             Some(b'=') => {
-                let value_at = i + 1;
+                let value_at = skip_spaces(i + 1);
                 if arg[value_at..].trim().is_empty() {
                     return Err((
                         i..i + 1,
@@ -840,7 +852,15 @@ mod tests {
             ["materials", "my.red", "matte"]
         );
         assert_eq!(steps("objects[2][1].x=1"), ["objects", "[2]", "[1]", "x"]);
-        for bad in ["=1", "camera.fov", "camera.fov=", "camera..fov=1", "a[x]=1", "a b=1", "\"a=1"] {
+        for bad in [
+            "=1",
+            "camera.fov",
+            "camera.fov=",
+            "camera..fov=1",
+            "a[x]=1",
+            "a b=1",
+            "\"a=1",
+        ] {
             assert!(parse_path(bad).is_err(), "{bad}");
         }
         assert_eq!(parse_path("camera.fov=x").unwrap().1, 11);

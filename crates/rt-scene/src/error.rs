@@ -207,7 +207,12 @@ impl SceneError {
     }
 
     /// A TOML syntax or type error, given by its message and its span in `src`.
-    pub(crate) fn from_toml_parts(file: &str, src: &str, message: &str, span: Range<usize>) -> Self {
+    pub(crate) fn from_toml_parts(
+        file: &str,
+        src: &str,
+        message: &str,
+        span: Range<usize>,
+    ) -> Self {
         let text = message.trim_end();
         // serde's "invalid type: string \"a\", expected f64" reads best with the
         // expectation as the label under the snippet, both in a TOML file's words.
@@ -261,10 +266,15 @@ impl SceneError {
             }
             (_, None) => (toml_message(what), "here".to_owned()),
         };
+        let mut label = label;
         let help = if what.starts_with("unknown field") || what.starts_with("unknown variant") {
             did_you_mean(what, expected.unwrap_or(""))
         } else if what == "invalid type: map" && expected == Some("a string") {
-            name_hint(src, span.start)
+            let hint = name_hint(src, span.start);
+            if hint.is_some() {
+                label = "expected a name, in quotes".to_owned();
+            }
+            hint
         } else {
             None
         };
@@ -304,7 +314,7 @@ impl SceneError {
 }
 
 /// Names other renderers give keys of rt's (POV-Ray's camera `location`, `look_at`
-/// and `angle`, pbrt's `LookAt` and `fov`, British spelling), and rt's key for each.
+/// and `angle`, pbrt's `LookAt` from and to, Blender's lamps), and rt's key for each.
 const FOREIGN_KEYS: [(&str, &str); 8] = [
     ("location", "eye"),
     ("look_at", "target"),
@@ -313,7 +323,7 @@ const FOREIGN_KEYS: [(&str, &str); 8] = [
     ("angle", "fov"),
     ("from", "eye"),
     ("to", "target"),
-    ("colour", "color"),
+    ("lamps", "lights"),
 ];
 
 /// The words between backticks in `text`, in order.
