@@ -114,6 +114,15 @@ fn example_scenes_load() {
         .join("../models/dragon_vrip.ply.gz")
         .is_file();
     for path in &files {
+        if let Ok(loaded) = rt_scene::load(path) {
+            // The examples are meant as they are: none is warned of.
+            assert!(
+                loaded.warnings.is_empty(),
+                "{}: {:?}",
+                relative_name(path),
+                loaded.warnings
+            );
+        }
         if let Err(err) = rt_scene::load(path) {
             let needs_models =
                 std::fs::read_to_string(path).is_ok_and(|t| t.contains("../models/"));

@@ -343,12 +343,21 @@ impl Composition {
         let value_text = origin.text[o.value_at..].trim_end();
         let value = DeValue::parse(value_text).map_err(|e| {
             let span = e.span().unwrap_or(0..0);
-            SceneError::from_toml_parts(
+            let err = SceneError::from_toml_parts(
                 &origin.name,
                 &origin.text,
                 e.message(),
                 span.start + o.value_at..span.end + o.value_at,
-            )
+            );
+            if e.message().starts_with("string values must be quoted") {
+                err.with_help(
+                    "a string is written in double quotes, and the argument quoted for the \
+                     shell: --set 'KEY=\"text\"'"
+                        .to_owned(),
+                )
+            } else {
+                err
+            }
         })?;
         if let Some(Step::Key(key, span)) = o.path.first() {
             if key == "include" {
@@ -730,9 +739,13 @@ fn duplicate(
     )
 }
 
+/// What is wrong with an override's path: its span in the argument, the message and
+/// the label.
+type PathError = (Range<usize>, String, String);
+
 /// Parses the path of `KEY=VALUE`: the steps and where the value starts, or the span,
 /// message and label of what is wrong.
-fn parse_path(arg: &str) -> Result<(Vec<Step>, usize), (Range<usize>, String, String)> {
+fn parse_path(arg: &str) -> Result<(Vec<Step>, usize), PathError> {
     let bytes = arg.as_bytes();
     let mut steps = Vec::new();
     let mut i = 0;

@@ -281,6 +281,12 @@ impl SceneError {
         Self::invalid(file, src, span, message, label, help)
     }
 
+    /// The same error with `help` as its help.
+    pub(crate) fn with_help(mut self, help: String) -> Self {
+        self.0.help = Some(escaped(&help).into_owned());
+        self
+    }
+
     /// The same error as one of kind `kind` (an image file that cannot be read,
     /// shown where the scene names it, is an IO error).
     pub(crate) fn with_kind(mut self, kind: ErrorKind) -> Self {
