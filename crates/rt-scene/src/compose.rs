@@ -127,7 +127,7 @@ impl Sources {
     /// `file:line:column` of the byte at `offset`.
     fn place(&self, offset: usize) -> String {
         let (origin, local) = self.local(offset..offset);
-        let before = &origin.text[..local.start.min(origin.text.len())];
+        let before = origin.text.get(..local.start).unwrap_or("");
         let line = before.matches('\n').count() + 1;
         let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
         format!("{}:{line}:{column}", origin.name)
