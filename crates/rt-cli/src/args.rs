@@ -8,7 +8,8 @@ const EXIT_CODES: &str = "\
 Exit codes:
   0  success
   2  usage error (bad arguments, unknown output format, a frame the scene does not have)
-  3  invalid scene file (the message names file, line and column)
+  3  invalid scene file (the message names file, line and column), an invalid
+     --set override, or a warning with --deny-warnings
   4  a file could not be read or written, or the render failed (e.g. an image of
      more than 16384 x 16384 pixels)
   130, 143  interrupted by SIGINT or SIGTERM (the image being written is removed)

@@ -496,3 +496,51 @@ fn a_composition_builds_many_frames_from_one_read() {
     assert_eq!(composition.texts().count(), 2);
     assert!(Path::new(composition.name()).ends_with("main.toml"));
 }
+
+#[test]
+fn hostile_includes_are_refused_at_the_include() {
+    let files = Files::new(&[("main.toml", &format!("include = [\"sub\"]\n{SCENE}{RED}"))]);
+    std::fs::create_dir(files.path("sub")).unwrap();
+    // A folder cannot be read as a file.
+    let (err, line) = files.error("main.toml", &[]);
+    assert_eq!(err.kind(), ErrorKind::Io, "{line}");
+    assert!(
+        line.starts_with("main.toml:1:12: cannot read the included file"),
+        "{line}"
+    );
+    // An endless device is read only up to the bytes the scene has left.
+    if Path::new("/dev/zero").exists() {
+        files.write(
+            "main.toml",
+            &format!("include = [\"/dev/zero\"]\n{SCENE}{RED}"),
+        );
+        let (_, line) = files.error("main.toml", &[]);
+        assert!(line.contains("pass 8 MiB together"), "{line}");
+    }
+    // A file that is not UTF-8 is shown at its bad byte, in that file.
+    std::fs::write(files.path("latin1.toml"), b"# caf\xe9\n").unwrap();
+    files.write(
+        "main.toml",
+        &format!("include = [\"latin1.toml\"]\n{SCENE}{RED}"),
+    );
+    let (err, line) = files.error("main.toml", &[]);
+    assert_eq!(err.file(), files.path("latin1.toml").display().to_string());
+    assert!(
+        line.ends_with("latin1.toml:1:6: the file is not UTF-8 text"),
+        "{line}"
+    );
+}
+
+#[test]
+fn an_override_error_is_shown_in_its_argument() {
+    let files = Files::new(&[("main.toml", &format!("{SCENE}{RED}"))]);
+    let (err, _) = files.error("main.toml", &["camera.zoom = \"far\""]);
+    assert_eq!(err.file(), rt_scene::OVERRIDE_NAME);
+    assert_eq!(err.line_column(), Some((1, 15)));
+    // `include` is the files' own.
+    let (_, line) = files.error("main.toml", &["include=[\"x.toml\"]"]);
+    assert!(
+        line.starts_with("--set:1:1: `include` cannot be overridden"),
+        "{line}"
+    );
+}
