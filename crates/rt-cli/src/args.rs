@@ -72,7 +72,7 @@ pub struct MergeArgs {
     pub exposure: Option<f64>,
     /// How hard to compress PNG output; the pixels are the same.
     #[arg(long, value_enum, default_value_t)]
-    pub png_compression: crate::PngCompression,
+    pub png_compression: PngCompressionArg,
     /// Threads for compressing the output (default: all available cores).
     #[arg(long, allow_negative_numbers = true, value_parser = parse_threads)]
     pub threads: Option<NonZero<usize>>,
@@ -88,6 +88,41 @@ pub enum FormatArg {
     Png,
     /// Linear f32 OpenEXR.
     Exr,
+}
+
+/// How hard to compress PNG output (`rt_render::PngCompression`); the pixels are
+/// the same whichever is chosen, and so are the bytes at any thread count.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, ValueEnum)]
+pub enum PngCompressionArg {
+    /// fdeflate on one thread: the quickest on one core, files 1.1 to 1.9 times
+    /// larger than balanced.
+    Fast,
+    /// zlib level 3, bands of rows filtered and compressed on every thread.
+    #[default]
+    Balanced,
+    /// zlib level 9 in bands on every thread: the smallest files, the slowest.
+    High,
+}
+
+impl From<PngCompressionArg> for rt_render::PngCompression {
+    fn from(arg: PngCompressionArg) -> Self {
+        match arg {
+            PngCompressionArg::Fast => Self::Fast,
+            PngCompressionArg::Balanced => Self::Balanced,
+            PngCompressionArg::High => Self::High,
+        }
+    }
+}
+
+impl From<PassArg> for rt_render::Pass {
+    fn from(arg: PassArg) -> Self {
+        match arg {
+            PassArg::Albedo => Self::Albedo,
+            PassArg::Normal => Self::Normal,
+            PassArg::Depth => Self::Depth,
+            PassArg::Id => Self::Id,
+        }
+    }
 }
 
 /// Passes (extra EXR layers) selectable with `--passes`.
@@ -245,7 +280,7 @@ pub struct RenderArgs {
     pub compat: Option<CompatArg>,
     /// How hard to compress PNG output; the pixels are the same.
     #[arg(long, value_enum, default_value_t)]
-    pub png_compression: crate::PngCompression,
+    pub png_compression: PngCompressionArg,
     /// Render a range of frames of an animated scene: `A-B` or `A-B:STEP` (inclusive),
     /// or one frame `N`. The output name must then hold a run of `#` where the
     /// zero-padded frame number goes, e.g. `-o out/frame####.png`.

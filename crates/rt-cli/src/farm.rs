@@ -64,19 +64,10 @@ pub(crate) fn task_index(
     ))
 }
 
-/// Part `k` of `n` of `0..total` cut as evenly as can be: `[k total / n, (k + 1)
-/// total / n)`. The parts cover the range once, in order, and differ in length by
-/// at most one.
-pub(crate) fn share(total: u64, k: u32, n: u32) -> (u64, u64) {
-    let (k, n) = (u128::from(k), u128::from(n.max(1)));
-    let total = u128::from(total);
-    ((k * total / n) as u64, ((k + 1) * total / n) as u64)
-}
-
 /// The frames of chunk `k` of `n` of `range`: a run of its frames, in order.
 pub(crate) fn chunk_frames(range: FrameRange, k: u32, n: u32) -> impl Iterator<Item = u32> {
     let count = u64::from((range.final_frame() - range.first) / range.step) + 1;
-    let (a, b) = share(count, k, n);
+    let (a, b) = rt_render::share(count, k, n);
     // Frame numbers stay within `range`, so within u32.
     (a..b).map(move |i| range.first + (i * u64::from(range.step)) as u32)
 }
@@ -151,7 +142,7 @@ mod tests {
             for n in [1u32, 2, 7, 16] {
                 let mut next = 0;
                 for k in 0..n {
-                    let (a, b) = share(total, k, n);
+                    let (a, b) = rt_render::share(total, k, n);
                     assert_eq!(a, next);
                     assert!(b - a <= total / u64::from(n) + 1);
                     next = b;

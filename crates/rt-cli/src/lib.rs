@@ -7,26 +7,21 @@
 #![forbid(unsafe_code)]
 
 mod args;
-mod exr;
 mod farm;
 mod interrupt;
 mod merge;
-mod output;
-mod parallel;
-mod png;
+mod progress;
 mod stats;
 
 pub use args::{
     Cli, Command, CompatArg, FormatArg, FrameRange, MAX_TASKS, MergeArgs, PassArg, Region,
     RenderArgs, TaskSplit, ToneMapArg,
 };
-pub use merge::MAX_PARTS;
-pub use output::{OutputFormat, PngCompression, png_bytes, write_image};
-pub use parallel::{MAX_FILM_PIXELS, RenderError, render_parallel};
 
 use miette::Report;
-use output::{Destination, Encoded};
 use rt_optics::{Compat, ImageSettings, Renderer, Tile, ToneMap};
+use rt_render::exr;
+use rt_render::{Destination, Encoded, OutputFormat};
 use rt_scene::{ErrorKind, LoadedScene};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -108,7 +103,7 @@ struct Job<'a> {
     source: rt_scene::SceneSource,
     scene_hash: u64,
     format: OutputFormat,
-    passes: Vec<args::PassArg>,
+    passes: Vec<rt_render::Pass>,
 }
 
 fn render(args: &RenderArgs) -> Result<(), ExitCode> {
@@ -130,7 +125,7 @@ fn render(args: &RenderArgs) -> Result<(), ExitCode> {
         ));
     }
     let source = rt_scene::read_source(&args.scene).map_err(scene_error)?;
-    let mut passes = args.passes.clone();
+    let mut passes: Vec<rt_render::Pass> = args.passes.iter().map(|&p| p.into()).collect();
     passes.sort_unstable();
     passes.dedup();
     let job = Job {
@@ -171,7 +166,7 @@ fn render(args: &RenderArgs) -> Result<(), ExitCode> {
     };
     let count = farm::chunk_frames(range, k, n).count() as u64;
     let progress = !args.quiet && std::io::stderr().is_terminal();
-    let bar = parallel::progress_bar(0, progress);
+    let bar = progress::bar(0, progress);
     let start = Instant::now();
     for (done, frame) in farm::chunk_frames(range, k, n).enumerate() {
         let path = pattern.path(frame);
@@ -242,7 +237,7 @@ fn render_frame(
         return Err(usage(problem));
     }
     if let Destination::File(path) = destination {
-        if let Err(err) = output::check_folder(path) {
+        if let Err(err) = rt_render::check_folder(path) {
             eprintln!("error: {err}");
             return Err(ExitCode::from(EXIT_IO));
         }
@@ -262,7 +257,7 @@ fn render_frame(
                     image.height, image.height
                 )));
             }
-            let (a, b) = farm::share(u64::from(image.height), k, n);
+            let (a, b) = rt_render::share(u64::from(image.height), k, n);
             Tile {
                 x: 0,
                 y: a as u32,
@@ -296,7 +291,7 @@ fn render_frame(
     // A frame already written whole, at this size, is kept (`--resume`); one of
     // another size, or cut short by something other than rt, is rendered again.
     if let (true, Destination::File(path)) = (args.resume, destination) {
-        if output::is_complete_image(path, format, image.width, image.height) {
+        if rt_render::is_complete_image(path, format, image.width, image.height) {
             let line = format!("frame {frame}: {} is complete, skipped", path.display());
             if let Some(progress) = frames {
                 progress.start(frame, region.height);
@@ -319,17 +314,23 @@ fn render_frame(
         }
         None => {
             let show = !args.quiet && std::io::stderr().is_terminal();
-            own_bar = parallel::progress_bar(u64::from(region.height), show);
+            own_bar = progress::bar(u64::from(region.height), show);
             &own_bar
         }
     };
 
     let start = Instant::now();
-    let rendered = parallel::render_region(&renderer, region, !job.passes.is_empty(), threads, bar)
-        .map_err(|err| {
-            eprintln!("error: {err}");
-            ExitCode::from(EXIT_IO)
-        })?;
+    let rendered = rt_render::render_region(
+        &renderer,
+        region,
+        !job.passes.is_empty(),
+        threads,
+        &progress::Rows(bar),
+    )
+    .map_err(|err| {
+        eprintln!("error: {err}");
+        ExitCode::from(EXIT_IO)
+    })?;
     if frames.is_none() {
         bar.finish_and_clear();
     }
@@ -352,7 +353,7 @@ fn render_frame(
         OutputFormat::Png => Encoded::Png {
             film: &rendered.film,
             tonemap: &tonemap,
-            compression: args.png_compression,
+            compression: args.png_compression.into(),
         },
         OutputFormat::Exr => Encoded::Exr(exr::Part {
             info: Some(&info),
@@ -362,7 +363,7 @@ fn render_frame(
             passes: &rendered.passes,
         }),
     };
-    output::write_encoded(&encoded, threads, destination).map_err(|err| {
+    rt_render::write_encoded(&encoded, threads, destination).map_err(|err| {
         eprintln!("error: {err}");
         ExitCode::from(EXIT_IO)
     })?;

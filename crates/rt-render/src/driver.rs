@@ -1,7 +1,6 @@
-//! Rendering a film in bands of rows on a rayon pool, in place, with an optional
-//! progress bar.
+//! Rendering a film in bands of rows on a rayon pool, in place, reporting progress
+//! by rows.
 
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
 use rt_optics::{Film, PassPixel, Renderer, Tile, TileReport};
 
@@ -54,15 +53,26 @@ pub(crate) const ADAPTIVE_BAND_ROWS: u32 = 16;
 /// mapped, so a deep stack costs nothing for the usual shallow scene.
 const RENDER_STACK: usize = 64 << 20;
 
-/// Renders the whole film with `threads` workers. A progress bar with ETA is drawn on
-/// stderr when `progress` is set. The result does not depend on `threads`: each pixel
-/// depends on its coordinates alone, and each band is written in place. Also returns
-/// the number of camera samples traced.
-pub fn render_parallel(
-    renderer: &Renderer<'_>,
-    threads: usize,
-    progress: bool,
-) -> Result<(Film, u64), RenderError> {
+/// What a render reports as it goes: rows done, from the pool's threads, in any
+/// order (a progress bar counts them). `()` reports nothing.
+pub trait Progress: Sync {
+    /// `rows` more rows of the region are done.
+    fn rows_done(&self, rows: u64);
+}
+
+impl Progress for () {
+    fn rows_done(&self, _rows: u64) {}
+}
+
+/// Renders the whole image with `threads` workers. The result does not depend on
+/// `threads`: each pixel depends on its coordinates alone, and each band of rows is
+/// written in place.
+///
+/// # Errors
+///
+/// An image past [`MAX_FILM_PIXELS`], a film the system has no memory for, or
+/// threads that cannot start.
+pub fn render(renderer: &Renderer<'_>, threads: usize) -> Result<Rendered, RenderError> {
     let image = renderer.image();
     let whole = Tile {
         x: 0,
@@ -70,14 +80,12 @@ pub fn render_parallel(
         width: image.width,
         height: image.height,
     };
-    let bar = progress_bar(u64::from(image.height), progress);
-    let rendered = render_region(renderer, whole, false, threads, &bar)?;
-    bar.finish_and_clear();
-    Ok((rendered.film, rendered.samples))
+    render_region(renderer, whole, false, threads, &())
 }
 
-/// What [`render_region`] gives.
-pub(crate) struct Rendered {
+/// What [`render`] and [`render_region`] give.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Rendered {
     /// The region's colour, the region's size.
     pub film: Film,
     /// Its passes, one a pixel, if they were asked for (else empty).
@@ -86,18 +94,32 @@ pub(crate) struct Rendered {
     pub samples: u64,
 }
 
-/// Renders the pixels of `region` (a rectangle of the image) with `threads` workers,
-/// and their passes if `passes`, counting its rows on `bar`. The film holds the
-/// region alone; each pixel is the one a render of the whole image gives (see
-/// [`render_parallel`]), and so is the film's sample peak.
-pub(crate) fn render_region(
+/// Renders the pixels of `region` (a rectangle inside the image) with `threads`
+/// workers, and their passes ([`rt_optics::passes`]) if `passes`, reporting rows
+/// done to `progress`. The film holds the region alone; each pixel is the one a
+/// render of the whole image gives ([`render`]), and the film's sample peak is the
+/// largest over the region's samples, so the largest over any split of the image is
+/// the whole render's.
+///
+/// # Errors
+///
+/// As [`render`].
+///
+/// # Panics
+///
+/// If `region` does not lie inside the image.
+pub fn render_region(
     renderer: &Renderer<'_>,
     region: Tile,
     passes: bool,
     threads: usize,
-    bar: &ProgressBar,
+    progress: &dyn Progress,
 ) -> Result<Rendered, RenderError> {
     let image = renderer.image();
+    assert!(
+        region.x + region.width <= image.width && region.y + region.height <= image.height,
+        "the region must lie inside the image"
+    );
     if u64::from(image.width) * u64::from(image.height) > MAX_FILM_PIXELS {
         return Err(RenderError::TooManyPixels {
             width: image.width,
@@ -150,7 +172,7 @@ pub(crate) fn render_region(
                 if let Some(passes) = passes {
                     renderer.render_passes(tile, passes);
                 }
-                bar.inc(u64::from(tile.height));
+                progress.rows_done(u64::from(tile.height));
                 report
             })
             .reduce(TileReport::default, TileReport::merge)
@@ -161,20 +183,4 @@ pub(crate) fn render_region(
         passes: pass_pixels,
         samples: report.samples,
     })
-}
-
-/// A progress bar over `rows` rows on stderr, hidden unless `visible`: elapsed time,
-/// the bar, the share done, a message (the frame, over many) and the time left.
-pub(crate) fn progress_bar(rows: u64, visible: bool) -> ProgressBar {
-    if !visible {
-        return ProgressBar::hidden();
-    }
-    let bar = ProgressBar::with_draw_target(Some(rows), ProgressDrawTarget::stderr());
-    // The template is a constant known to be valid; fall back to the default style.
-    let style = ProgressStyle::with_template(
-        "{spinner} {elapsed_precise} [{wide_bar}] {percent:>3}%{msg}, ETA {eta}",
-    )
-    .unwrap_or_else(|_| ProgressStyle::default_bar());
-    bar.set_style(style);
-    bar
 }

@@ -22,7 +22,7 @@
 //! absolute values of the filtered bytes taken as signed), as libpng and the png
 //! crate do; a band re-maps the row above its first to filter against it.
 
-use crate::output::EncodeError;
+use crate::write::EncodeError;
 use flate2::{Compress, Compression, FlushCompress, Status};
 use rayon::prelude::*;
 use rt_optics::{Film, Rgb8Mapping};

@@ -4,8 +4,8 @@
 //! 720 one of smooth gradients with noisy rows. Measures only; asserts nothing.
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use rt_cli::{PngCompression, png_bytes};
 use rt_optics::{Film, ToneMap};
+use rt_render::{PngCompression, png_bytes};
 use std::hint::black_box;
 
 /// A dark background with a lit disc, as the `sphere` demo renders.

@@ -1,7 +1,6 @@
 //! Writing images: PNG (8-bit, tone-mapped) or EXR (linear f32 RGB), always to a
 //! temporary file in the target folder that is renamed into place, so a failed or
-//! killed render never leaves a truncated image behind (see `interrupt.rs` for
-//! signals and the temporary files a SIGKILL leaves).
+//! killed render never leaves a truncated image behind (see [`crate::atomic`]).
 
 use rt_optics::{Film, ToneMap};
 use std::io::{BufWriter, Seek, Write};
@@ -28,7 +27,7 @@ impl OutputFormat {
     }
 }
 
-/// How hard the PNG encoder compresses (`--png-compression`); the pixels are the
+/// How hard the PNG encoder compresses (`rt`'s `--png-compression`); the pixels are the
 /// same whichever is chosen, and so are the bytes at any thread count.
 ///
 /// Measured by `cargo bench -p rt-cli --bench png` (tone map, filters and
@@ -36,7 +35,7 @@ impl OutputFormat {
 /// 4.0 ms fast, 7.0 ms balanced (3.8 ms on 2 threads) and 23.6 ms high on one thread;
 /// balanced files of the 16 original demos total 463 KB (zlib level 6 gave 430 KB for
 /// 1.5 times the time).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum PngCompression {
     /// The png crate's fdeflate encoder, tuned for PNG, on one thread: the quickest on
     /// one core, for files 1.1 to 1.9 times larger than balanced.
@@ -80,12 +79,7 @@ fn folder_of(path: &Path) -> &Path {
 /// True if `path` holds a complete `width` x `height` image of `format`: it exists,
 /// has that size, and its decoder reads it to the end (writes are atomic, so a
 /// partial file can only come from elsewhere).
-pub(crate) fn is_complete_image(
-    path: &Path,
-    format: OutputFormat,
-    width: u32,
-    height: u32,
-) -> bool {
+pub fn is_complete_image(path: &Path, format: OutputFormat, width: u32, height: u32) -> bool {
     if !path.is_file() {
         return false;
     }
@@ -106,7 +100,11 @@ pub(crate) fn is_complete_image(
 }
 
 /// Fails early, before rendering, if the output's folder is missing.
-pub(crate) fn check_folder(path: &Path) -> Result<(), WriteError> {
+///
+/// # Errors
+///
+/// [`WriteError::Io`] naming the missing folder.
+pub fn check_folder(path: &Path) -> Result<(), WriteError> {
     let folder = folder_of(path);
     if folder.is_dir() {
         Ok(())
@@ -125,7 +123,11 @@ pub(crate) fn check_folder(path: &Path) -> Result<(), WriteError> {
 /// threads) and stores it at `path` atomically: the bytes go to a temporary file
 /// beside it, which is renamed over `path` only when complete. The bytes written do
 /// not depend on `threads`. An EXR written here holds the colour alone, with no
-/// record of the scene (`rt render` adds one, see `rt merge`).
+/// record of the scene (see [`crate::exr`] for EXR parts that have one).
+///
+/// # Errors
+///
+/// The file system's refusal, or the encoder's.
 pub fn write_image(
     film: &Film,
     tonemap: &ToneMap,
@@ -152,11 +154,14 @@ pub fn write_image(
 }
 
 /// An image ready to encode.
-pub(crate) enum Encoded<'a> {
+pub enum Encoded<'a> {
     /// A film tone-mapped to an 8-bit PNG.
     Png {
+        /// The linear image.
         film: &'a Film,
+        /// How it becomes 8-bit.
         tonemap: &'a ToneMap,
+        /// How hard to compress it.
         compression: PngCompression,
     },
     /// A whole image or a part of one as EXR.
@@ -165,7 +170,7 @@ pub(crate) enum Encoded<'a> {
 
 /// Where an image goes.
 #[derive(Clone, Copy, Debug)]
-pub(crate) enum Destination<'a> {
+pub enum Destination<'a> {
     /// A file, written atomically.
     File(&'a Path),
     /// Standard output, written in one go once the image is encoded.
@@ -174,7 +179,7 @@ pub(crate) enum Destination<'a> {
 
 impl Destination<'_> {
     /// The name messages give it.
-    pub(crate) fn shown(&self) -> String {
+    pub fn shown(&self) -> String {
         match self {
             Destination::File(path) => path.display().to_string(),
             Destination::Stdout => "standard output".to_owned(),
@@ -188,8 +193,13 @@ impl<T: Write + Seek + Send> WriteSeek for T {}
 
 /// Encodes `image` (PNG compression on `threads` threads) into `destination`: a file
 /// through a temporary file renamed into place when complete, standard output in one
-/// write once the whole image is encoded (a failed encode writes nothing).
-pub(crate) fn write_encoded(
+/// write once the whole image is encoded (a failed encode writes nothing). The bytes
+/// do not depend on `threads`.
+///
+/// # Errors
+///
+/// The file system's refusal, or the encoder's.
+pub fn write_encoded(
     image: &Encoded<'_>,
     threads: usize,
     destination: Destination<'_>,
@@ -236,7 +246,7 @@ pub(crate) fn write_encoded(
             stdout.flush().map_err(io)?;
         }
         Destination::File(path) => {
-            let temp = crate::interrupt::Temporary::create(folder_of(path)).map_err(io)?;
+            let temp = crate::atomic::Temporary::create(folder_of(path)).map_err(io)?;
             {
                 let mut writer = BufWriter::new(temp.as_file());
                 encode(&mut writer)?;

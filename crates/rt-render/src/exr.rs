@@ -10,15 +10,42 @@
 //! attribute, because the `exr` crate writes custom attributes in hash-map order,
 //! and the bytes of a file must not depend on a process's hash seed.
 
-use crate::args::PassArg;
-use crate::output::EncodeError;
+use crate::write::EncodeError;
 use exr::prelude::*;
 use rt_optics::{Compat, Film, PassPixel, ToneMap};
 use std::io::{Seek, Write};
 use std::result::Result;
 
+/// A pass: a layer of an EXR beside the colour ([`rt_optics::passes`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum Pass {
+    /// First-hit albedo: channels `albedo.R`, `albedo.G`, `albedo.B`.
+    Albedo,
+    /// First-hit shading normal in world space: `N.X`, `N.Y`, `N.Z`.
+    Normal,
+    /// Camera distance to the first hit: `Z` (`+inf` where nothing is hit).
+    Depth,
+    /// 1 + the number of the solid hit first, 0 for none: `id` (32-bit unsigned).
+    Id,
+}
+
+impl Pass {
+    /// Every pass, in the order records list them.
+    pub const ALL: [Pass; 4] = [Pass::Albedo, Pass::Normal, Pass::Depth, Pass::Id];
+
+    /// Its name in records and on `rt`'s command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            Pass::Albedo => "albedo",
+            Pass::Normal => "normal",
+            Pass::Depth => "depth",
+            Pass::Id => "id",
+        }
+    }
+}
+
 /// The name of the attribute that holds an [`ImageInfo`].
-pub(crate) const INFO_ATTRIBUTE: &str = "rtImage";
+pub const INFO_ATTRIBUTE: &str = "rtImage";
 
 /// The first line of an [`ImageInfo`]'s text: the format and its version.
 const INFO_MAGIC: &str = "rt-image 1";
@@ -27,7 +54,7 @@ const INFO_MAGIC: &str = "rt-image 1";
 /// everything but [`ImageInfo::scene_name`], [`ImageInfo::sample_peak`] and
 /// [`ImageInfo::tile`] agrees ([`ImageInfo::differs_from`]).
 #[derive(Clone, Debug, PartialEq)]
-pub(crate) struct ImageInfo {
+pub struct ImageInfo {
     /// The whole image's width in pixels.
     pub width: u32,
     /// The whole image's height in pixels.
@@ -49,7 +76,7 @@ pub(crate) struct ImageInfo {
     /// The tone map that turns the linear image into a PNG.
     pub tonemap: ToneMap,
     /// The passes the file holds beside the colour, sorted.
-    pub passes: Vec<PassArg>,
+    pub passes: Vec<Pass>,
     /// The part's [`Film::sample_peak`] (under the original's rules).
     pub sample_peak: Option<f32>,
     /// `(K, N)` for tile K of N (`rt render --tile`).
@@ -58,19 +85,10 @@ pub(crate) struct ImageInfo {
 
 /// FNV-1a, 64 bits (Fowler, Noll and Vo; the parameters of
 /// <http://www.isthe.com/chongo/tech/comp/fnv/>): a fingerprint of a scene file.
-pub(crate) fn fnv1a64(bytes: &[u8]) -> u64 {
+pub fn fnv1a64(bytes: &[u8]) -> u64 {
     bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| {
         (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3)
     })
-}
-
-fn pass_name(pass: PassArg) -> &'static str {
-    match pass {
-        PassArg::Albedo => "albedo",
-        PassArg::Normal => "normal",
-        PassArg::Depth => "depth",
-        PassArg::Id => "id",
-    }
 }
 
 /// `name` with anything but printable ASCII escaped, at most 200 characters.
@@ -85,7 +103,7 @@ fn printable(name: &str) -> String {
 
 impl ImageInfo {
     /// The record as text: one `key value` line each.
-    pub(crate) fn to_text(&self) -> String {
+    pub fn to_text(&self) -> String {
         let mut lines = vec![INFO_MAGIC.to_owned()];
         lines.push(format!("scene-name {}", printable(&self.scene_name)));
         lines.extend(self.identity());
@@ -113,7 +131,7 @@ impl ImageInfo {
             ToneMap::OriginalNormalize => "original-normalize".to_owned(),
             ToneMap::Srgb { exposure } => format!("srgb {exposure} {:#018x}", exposure.to_bits()),
         };
-        let passes: Vec<_> = self.passes.iter().map(|&p| pass_name(p)).collect();
+        let passes: Vec<_> = self.passes.iter().map(|&p| p.name()).collect();
         vec![
             format!("scene-fnv1a64 {:016x}", self.scene_hash),
             format!("frame {}", self.frame),
@@ -135,7 +153,7 @@ impl ImageInfo {
 
     /// What makes `other` a part of another image, if anything: the first line of
     /// the record that differs, as `(this, that)`.
-    pub(crate) fn differs_from(&self, other: &ImageInfo) -> Option<(String, String)> {
+    pub fn differs_from(&self, other: &ImageInfo) -> Option<(String, String)> {
         self.identity()
             .into_iter()
             .zip(other.identity())
@@ -143,7 +161,7 @@ impl ImageInfo {
     }
 
     /// Reads the record back from [`ImageInfo::to_text`]'s form.
-    pub(crate) fn from_text(text: &str) -> Result<Self, String> {
+    pub fn from_text(text: &str) -> Result<Self, String> {
         let mut lines = text.lines();
         if lines.next() != Some(INFO_MAGIC) {
             return Err(format!(
@@ -199,15 +217,10 @@ impl ImageInfo {
             value => value
                 .split(',')
                 .map(|name| {
-                    [
-                        PassArg::Albedo,
-                        PassArg::Normal,
-                        PassArg::Depth,
-                        PassArg::Id,
-                    ]
-                    .into_iter()
-                    .find(|&p| pass_name(p) == name)
-                    .ok_or_else(|| bad("passes", value))
+                    [Pass::Albedo, Pass::Normal, Pass::Depth, Pass::Id]
+                        .into_iter()
+                        .find(|&p| p.name() == name)
+                        .ok_or_else(|| bad("passes", value))
                 })
                 .collect::<Result<_, _>>()?,
         };
@@ -246,7 +259,7 @@ impl ImageInfo {
 }
 
 /// The pixels of an EXR file: a part of the image `info` describes, at `(x0, y0)`.
-pub(crate) struct Part<'a> {
+pub struct Part<'a> {
     /// What the image is (`None`: a bare EXR of the colour, the film's size, with no
     /// record).
     pub info: Option<&'a ImageInfo>,
@@ -273,18 +286,18 @@ pub(crate) fn encode<W: Write + Seek>(part: &Part<'_>, out: &mut W) -> Result<()
     let of = |f: fn(&PassPixel) -> f32| FlatSamples::F32(passes.iter().map(f).collect());
     for pass in part.info.map_or(&[][..], |info| &info.passes) {
         match pass {
-            PassArg::Albedo => {
+            Pass::Albedo => {
                 list.push(AnyChannel::new("albedo.R", of(|p| p.albedo[0])));
                 list.push(AnyChannel::new("albedo.G", of(|p| p.albedo[1])));
                 list.push(AnyChannel::new("albedo.B", of(|p| p.albedo[2])));
             }
-            PassArg::Normal => {
+            Pass::Normal => {
                 list.push(AnyChannel::new("N.X", of(|p| p.normal[0])));
                 list.push(AnyChannel::new("N.Y", of(|p| p.normal[1])));
                 list.push(AnyChannel::new("N.Z", of(|p| p.normal[2])));
             }
-            PassArg::Depth => list.push(AnyChannel::new("Z", of(|p| p.depth))),
-            PassArg::Id => list.push(AnyChannel::new(
+            Pass::Depth => list.push(AnyChannel::new("Z", of(|p| p.depth))),
+            Pass::Id => list.push(AnyChannel::new(
                 "id",
                 FlatSamples::U32(passes.iter().map(|p| p.id).collect()),
             )),
@@ -323,7 +336,7 @@ fn position(v: u32) -> Result<i32, EncodeError> {
 
 /// An EXR file written by rt, as its header describes it.
 #[derive(Clone, Debug)]
-pub(crate) struct PartFile {
+pub struct PartFile {
     /// Where it is.
     pub path: std::path::PathBuf,
     /// Its record.
@@ -348,7 +361,7 @@ impl PartFile {
 /// Why a part cannot be used: it cannot be read, or it is not one of ours.
 #[derive(Debug, thiserror::Error)]
 #[error("`{path}`: {message}")]
-pub(crate) struct PartError {
+pub struct PartError {
     /// The file.
     pub path: String,
     /// What is wrong with it.
@@ -366,7 +379,7 @@ impl PartError {
 
 /// Reads the header of the EXR file at `path` (not its pixels) and checks that it is
 /// an image written by rt whose data window lies inside the image its record names.
-pub(crate) fn read_header(path: &std::path::Path) -> Result<PartFile, PartError> {
+pub fn read_header(path: &std::path::Path) -> Result<PartFile, PartError> {
     let meta = exr::meta::MetaData::read_from_file(path, false)
         .map_err(|e| PartError::new(path, format!("cannot read it as an EXR file: {e}")))?;
     let [header] = meta.headers.as_slice() else {
@@ -450,16 +463,16 @@ pub(crate) fn read_header(path: &std::path::Path) -> Result<PartFile, PartError>
 
 /// The names of the channels an image with `passes` has, and whether each is f32
 /// (else u32).
-fn channel_names(passes: &[PassArg]) -> Vec<(&'static str, bool)> {
+fn channel_names(passes: &[Pass]) -> Vec<(&'static str, bool)> {
     let mut names = vec![("R", true), ("G", true), ("B", true)];
     for pass in passes {
         match pass {
-            PassArg::Albedo => {
+            Pass::Albedo => {
                 names.extend([("albedo.R", true), ("albedo.G", true), ("albedo.B", true)])
             }
-            PassArg::Normal => names.extend([("N.X", true), ("N.Y", true), ("N.Z", true)]),
-            PassArg::Depth => names.push(("Z", true)),
-            PassArg::Id => names.push(("id", false)),
+            Pass::Normal => names.extend([("N.X", true), ("N.Y", true), ("N.Z", true)]),
+            Pass::Depth => names.push(("Z", true)),
+            Pass::Id => names.push(("id", false)),
         }
     }
     names
@@ -468,7 +481,7 @@ fn channel_names(passes: &[PassArg]) -> Vec<(&'static str, bool)> {
 /// Decodes the pixels of `part` (whose header [`read_header`] checked): its colour
 /// and its passes (empty if it has none), row-major. A file cut short or damaged
 /// is an error here.
-pub(crate) fn read_pixels(part: &PartFile) -> Result<(Vec<[f32; 3]>, Vec<PassPixel>), PartError> {
+pub fn read_pixels(part: &PartFile) -> Result<(Vec<[f32; 3]>, Vec<PassPixel>), PartError> {
     let path = part.path.as_path();
     let image = read()
         .no_deep_data()

@@ -1,8 +1,8 @@
 //! The PNG writer: every compression level gives the film's tone-mapped bytes back
 //! when decoded, and the same file at any thread count.
 
-use rt_cli::{OutputFormat, PngCompression, write_image};
 use rt_optics::ToneMap;
+use rt_render::{OutputFormat, PngCompression, write_image};
 
 #[path = "common/films.rs"]
 mod films;
