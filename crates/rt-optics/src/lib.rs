@@ -8,6 +8,7 @@
 //! split of the image into tiles, and any number of threads, gives the same bits.
 #![forbid(unsafe_code)]
 
+pub mod builder;
 pub mod camera;
 pub mod compat;
 pub mod film;
@@ -20,6 +21,7 @@ pub mod scene;
 pub mod texture;
 pub mod tonemap;
 
+pub use builder::{BuildError, SceneBuilder};
 pub use camera::{Camera, LookAt, ThinLens};
 pub use compat::{Compat, TIE_TOLERANCE};
 pub use film::{Film, Tile};

@@ -53,6 +53,61 @@ impl Material {
         }
     }
 
+    /// A perfect mirror reflecting `colour` per channel (no matte term, opaque).
+    ///
+    /// ```
+    /// use rt_optics::{Material, Rgb};
+    /// let chrome = Material::mirror(Rgb::splat(0.9));
+    /// assert_eq!((chrome.matte, chrome.gloss), (Rgb::ZERO, Rgb::splat(0.9)));
+    /// ```
+    pub fn mirror(colour: Rgb) -> Self {
+        Self {
+            matte: Rgb::ZERO,
+            gloss: colour,
+            ..Self::DEFAULT
+        }
+    }
+
+    /// Clear glass (or water, diamond...) of refractive index `ior`: fully
+    /// transparent, no matte or mirror colour of its own; it reflects and refracts by
+    /// Fresnel's equations. [`crate::material::named_ior`] gives the original's
+    /// named indices.
+    ///
+    /// ```
+    /// use rt_optics::{Material, named_ior};
+    /// let water = Material::glass(named_ior("water").unwrap());
+    /// assert_eq!((water.opacity, water.ior), (0.0, 1.333));
+    /// ```
+    pub fn glass(ior: f64) -> Self {
+        Self {
+            matte: Rgb::ZERO,
+            gloss: Rgb::ZERO,
+            opacity: 0.0,
+            ior,
+            ..Self::DEFAULT
+        }
+    }
+
+    /// A matte surface of colour `matte` with a mirror coat of colour `gloss` on top
+    /// (both terms in full: make their sum at most 1 per channel to keep energy).
+    pub fn glossy(matte: Rgb, gloss: Rgb) -> Self {
+        Self {
+            matte,
+            gloss,
+            ..Self::DEFAULT
+        }
+    }
+
+    /// This material with opacity `opacity` (`0` clear, `1` opaque).
+    pub fn with_opacity(self, opacity: f64) -> Self {
+        Self { opacity, ..self }
+    }
+
+    /// This material with refractive index `ior`.
+    pub fn with_ior(self, ior: f64) -> Self {
+        Self { ior, ..self }
+    }
+
     /// The original's balance: `matte = (1 - g) m`, `gloss = g G`, for `g` in `0..=1`.
     pub fn balanced(matte: Rgb, gloss: Rgb, balance: f64) -> Self {
         Self {
