@@ -15,6 +15,23 @@
 //!   [`Hit::local_normal`]), which is where textures are painted.
 //! - Hit-finding is two-stage where it pays: a cheap test returns `t`, the normal is
 //!   computed only for a hit that beats the best so far (pbrt-v4's design).
+//!
+//! ```
+//! use rt_geom::{Aggregate, Cuboid, SetOp, Shape, Solid, Sphere};
+//! use rt_math::{DVec3, Ray};
+//!
+//! // A cube with a ball bitten out of its +z face, and a ray down the z axis.
+//! let cube = Solid::leaf(Shape::Cuboid(Cuboid::from_corners(DVec3::splat(-1.0), DVec3::ONE)), 1);
+//! let ball = Solid::leaf(Shape::Sphere(Sphere::new(DVec3::new(0.0, 0.0, 1.0), 0.5)), 2);
+//! let bitten = Solid::csg(SetOp::Difference, cube, ball);
+//! let scene = Aggregate::new(vec![bitten]);
+//! let ray = Ray::new(DVec3::new(0.0, 0.0, 5.0), DVec3::NEG_Z);
+//! let hit = scene.closest_hit(&ray, 0.0, f64::INFINITY, &mut Vec::new()).unwrap();
+//! // The ray enters at the bottom of the bite, on the ball's surface (tag 2).
+//! assert!((hit.t - 4.5).abs() < 1e-12);
+//! assert_eq!(hit.tag, 2);
+//! assert!(hit.entering);
+//! ```
 // `unsafe` is denied everywhere but in `accel/simd.rs`, which runs the traversal
 // compiled for the CPU's instruction set once it has checked that the CPU has it, and
 // gives the prefetch hint.

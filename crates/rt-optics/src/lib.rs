@@ -6,6 +6,27 @@
 //! Every pixel is computed from its coordinates alone (sample positions, lens
 //! positions and area-light samples are fixed patterns, see [`sampling`]), so any
 //! split of the image into tiles, and any number of threads, gives the same bits.
+//!
+//! ```
+//! use rt_geom::{Shape, Sphere};
+//! use rt_math::DVec3;
+//! use rt_optics::{Camera, ImageSettings, Light, Material, Renderer, Rgb, SceneBuilder};
+//!
+//! let mut b = SceneBuilder::new();
+//! b.material("red", Material::matte(Rgb::new(0.8, 0.2, 0.2)))?;
+//! b.shape("ball", Shape::Sphere(Sphere::new(DVec3::new(0.0, 0.0, -5.0), 1.0)), "red")?;
+//! b.object("ball")?;
+//! b.light(Light::Point { position: DVec3::new(0.0, 5.0, 0.0), colour: Rgb::ONE });
+//! b.camera(Camera::Zoom { zoom: 1.0 });
+//! let scene = b.build();
+//!
+//! let renderer = Renderer::new(&scene, ImageSettings::new(16, 16, 2));
+//! let film = renderer.render();
+//! let [r, g, b] = film.pixel(8, 8);
+//! assert!(r > g && g == b, "the ball's middle is red");
+//! assert_eq!(film.pixel(0, 0), [0.0; 3], "the corner sees the black background");
+//! # Ok::<(), rt_optics::BuildError>(())
+//! ```
 #![forbid(unsafe_code)]
 
 pub mod builder;

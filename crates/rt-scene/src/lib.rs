@@ -10,6 +10,36 @@
 //! input.
 //!
 //! The format is documented in `docs/scene-format.md`.
+//!
+//! ```
+//! let scene = rt_scene::parse(
+//!     r#"
+//!     version = 1
+//!     [image]
+//!     width = 32
+//!     height = 24
+//!     [materials.red]
+//!     matte = [0.8, 0.2, 0.2]
+//!     [solids.ball]
+//!     sphere = { center = [0, 0, -5], radius = 1 }
+//!     material = "red"
+//!     [[objects]]
+//!     solid = "ball"
+//!     [[lights]]
+//!     position = [0, 5, 0]
+//!     color = [1, 1, 1]
+//!     "#,
+//!     "ball.toml",
+//! )?;
+//! assert_eq!((scene.image.width, scene.image.height), (32, 24));
+//! let film = rt_optics::Renderer::new(&scene.scene, scene.image).render();
+//! assert!(film.pixel(16, 12)[0] > 0.0);
+//!
+//! // Mistakes are located: file, line and column.
+//! let err = rt_scene::parse("version = 1\n[camera]\nzoom = -2\n", "bad.toml").unwrap_err();
+//! assert!(err.one_line().starts_with("bad.toml:3:8:"), "{}", err.one_line());
+//! # Ok::<(), rt_scene::SceneError>(())
+//! ```
 #![forbid(unsafe_code)]
 
 mod build;
