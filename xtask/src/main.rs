@@ -15,6 +15,10 @@ const HELP: &str = "\
 cargo xtask COMMAND
 
 Commands:
+  man [--out DIR]
+      Write rt's manual pages (rt.1, rt-render.1, rt-check.1, rt-merge.1,
+      rt-completions.1), generated from the same definitions as --help, into DIR
+      (default target/man). Read one with `man target/man/rt-render.1`.
   render-scenes [--threads N] [--out DIR] [--adaptive C] [NAME...]
       Render every scenes/*.toml (or the named ones) at its own size and aa with the
       release binary into DIR (default target/scenes), printing each render's time.
@@ -87,6 +91,7 @@ fn main() -> ExitCode {
             println!("{HELP}");
             Ok(())
         }
+        Some("man") => man(&args[1..]),
         Some("render-scenes") => render_scenes(&args[1..]),
         Some("bench") => bench(&args[1..]),
         Some("bless") => bless(),
@@ -181,6 +186,38 @@ fn status(cmd: &mut Command) -> Result<(), String> {
     } else {
         Err(format!("{cmd:?} failed: {st}"))
     }
+}
+
+/// `cargo xtask man`: the manual pages, from `rt man`.
+fn man(args: &[String]) -> Result<(), String> {
+    let out = flag_value(args, "--out").map_or_else(|| root().join("target/man"), PathBuf::from);
+    let rt = build_rt()?;
+    std::fs::create_dir_all(&out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
+    for (page, sub) in [
+        ("rt.1", None),
+        ("rt-render.1", Some("render")),
+        ("rt-check.1", Some("check")),
+        ("rt-merge.1", Some("merge")),
+        ("rt-completions.1", Some("completions")),
+    ] {
+        let mut cmd = Command::new(&rt);
+        cmd.arg("man").args(sub);
+        let output = cmd
+            .output()
+            .map_err(|e| format!("cannot run {}: {e}", rt.display()))?;
+        if !output.status.success() {
+            return Err(format!(
+                "rt man {} failed: {}",
+                sub.unwrap_or(""),
+                String::from_utf8_lossy(&output.stderr)
+            ));
+        }
+        let path = out.join(page);
+        std::fs::write(&path, &output.stdout)
+            .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+        println!("wrote {}", path.display());
+    }
+    Ok(())
 }
 
 /// Builds the release `rt` and returns its path.

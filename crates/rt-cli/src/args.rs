@@ -14,9 +14,13 @@ Exit codes:
   130, 143  interrupted by SIGINT or SIGTERM (the image being written is removed)
 Every limit a scene or a file can reach is listed in docs/limits.md.";
 
+/// `rt --version`: the crate's version and the commit it was built from (`unknown`
+/// outside a git checkout).
+const VERSION: &str = concat!(env!("CARGO_PKG_VERSION"), " (", env!("RT_COMMIT"), ")");
+
 /// Renders Whitted-style ray-traced images from scene files.
 #[derive(Debug, Parser)]
-#[command(name = "rt", version, about, after_help = EXIT_CODES)]
+#[command(name = "rt", version = VERSION, about, after_help = EXIT_CODES)]
 pub struct Cli {
     /// What to do.
     #[command(subcommand)]
@@ -34,6 +38,19 @@ pub enum Command {
     Check {
         /// The scene file (TOML); `-` reads it from standard input.
         scene: PathBuf,
+    },
+    /// Print a shell's completion script for rt, e.g. `rt completions bash >
+    /// ~/.local/share/bash-completion/completions/rt`.
+    Completions {
+        /// The shell.
+        shell: clap_complete::Shell,
+    },
+    /// Print rt's manual page (roff), e.g. `rt man > rt.1; man ./rt.1`
+    /// (`cargo xtask man` writes it and one page per subcommand).
+    #[command(hide = true)]
+    Man {
+        /// A subcommand's page (`rt-render.1`) instead of rt's own.
+        subcommand: Option<String>,
     },
     /// Merge EXR parts rendered with --tile or --region (in any order, on any
     /// machines) into the whole image: the same bytes as rendering it in one go.

@@ -41,12 +41,40 @@ pub fn run(cli: Cli) -> ExitCode {
     let result = match cli.command {
         Command::Render(args) => render(&args),
         Command::Check { scene } => check(&scene),
+        Command::Completions { shell } => {
+            let mut command = <Cli as clap::CommandFactory>::command();
+            clap_complete::generate(shell, &mut command, "rt", &mut std::io::stdout());
+            Ok(())
+        }
+        Command::Man { subcommand } => man(subcommand.as_deref()),
         Command::Merge(args) => merge::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(code) => code,
     }
+}
+
+/// `rt man [SUBCOMMAND]`: the manual page, from the same definitions as `--help`.
+fn man(subcommand: Option<&str>) -> Result<(), ExitCode> {
+    let command = <Cli as clap::CommandFactory>::command();
+    let page = match subcommand {
+        None => command,
+        Some(name) => command
+            .get_subcommands()
+            .find(|c| c.get_name() == name)
+            .cloned()
+            .map(|c| c.name(format!("rt-{name}")))
+            .ok_or_else(|| usage(format!("rt has no subcommand `{name}`")))?,
+    };
+    let mut out = Vec::new();
+    clap_mangen::Man::new(page)
+        .render(&mut out)
+        .and_then(|()| std::io::Write::write_all(&mut std::io::stdout(), &out))
+        .map_err(|e| {
+            eprintln!("error: cannot write the manual page: {e}");
+            ExitCode::from(EXIT_IO)
+        })
 }
 
 /// `rt check`.

@@ -508,3 +508,44 @@ fn an_image_of_more_than_16384_squared_pixels_is_refused_before_its_film_exists(
     );
     assert!(listing(dir.path()).is_empty());
 }
+
+#[test]
+fn version_completions_and_manual_pages() {
+    let out = run(rt().arg("--version"));
+    assert!(out.status.success());
+    let version = String::from_utf8_lossy(&out.stdout).into_owned();
+    // `rt 0.1.0 (COMMIT)`: the commit a hash, or `unknown` outside a checkout.
+    let commit = version
+        .trim()
+        .strip_prefix(concat!("rt ", env!("CARGO_PKG_VERSION"), " ("))
+        .and_then(|rest| rest.strip_suffix(')'))
+        .unwrap_or_else(|| panic!("{version}"));
+    assert!(
+        commit == "unknown"
+            || (commit.len() == 12 && commit.chars().all(|c| c.is_ascii_hexdigit())),
+        "{version}"
+    );
+    for shell in ["bash", "zsh", "fish", "elvish", "powershell"] {
+        let out = run(rt().args(["completions", shell]));
+        assert!(out.status.success(), "{shell}: {}", stderr(&out));
+        let script = String::from_utf8_lossy(&out.stdout);
+        assert!(
+            script.contains("merge") && script.contains("--tile"),
+            "{shell}"
+        );
+    }
+    let out = run(rt().arg("man"));
+    let page = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        page.contains(".TH rt 1") && page.contains("render"),
+        "{page}"
+    );
+    let out = run(rt().args(["man", "render"]));
+    let page = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        page.contains(".TH rt-render 1") && page.contains("\\-\\-passes"),
+        "{page}"
+    );
+    let out = run(rt().args(["man", "nope"]));
+    assert_eq!(out.status.code(), Some(2));
+}
