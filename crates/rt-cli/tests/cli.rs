@@ -1,27 +1,12 @@
 //! The `rt` binary end to end: outputs, exit codes, determinism across thread counts,
 //! and atomic writes.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Command, Output, Stdio};
 use std::time::Duration;
 
-fn rt() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_rt"))
-}
-
-fn repo(rel: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../..")
-        .join(rel)
-}
-
-fn run(cmd: &mut Command) -> Output {
-    cmd.stdin(Stdio::null()).output().expect("rt runs")
-}
-
-fn stderr(out: &Output) -> String {
-    String::from_utf8_lossy(&out.stderr).into_owned()
-}
+mod common;
+use common::{repo, rt, run, stderr};
 
 /// Files in `dir`, sorted by name.
 fn listing(dir: &Path) -> Vec<String> {

@@ -3,35 +3,10 @@
 //! environment, chunks of frames, EXR passes, standard input and output.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
+use std::process::{Output, Stdio};
 
-fn rt() -> Command {
-    let mut cmd = Command::new(env!("CARGO_BIN_EXE_rt"));
-    // A farm's variables in the test's own environment must not leak in.
-    for name in [
-        "RT_TASK_INDEX",
-        "SLURM_ARRAY_TASK_ID",
-        "JOB_COMPLETION_INDEX",
-        "PARALLEL_SEQ",
-    ] {
-        cmd.env_remove(name);
-    }
-    cmd
-}
-
-fn repo(rel: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../..")
-        .join(rel)
-}
-
-fn run(cmd: &mut Command) -> Output {
-    cmd.stdin(Stdio::null()).output().expect("rt runs")
-}
-
-fn stderr(out: &Output) -> String {
-    String::from_utf8_lossy(&out.stderr).into_owned()
-}
+mod common;
+use common::{repo, rt, run, stderr};
 
 #[track_caller]
 fn ok(out: Output) -> Output {

@@ -1,3 +1,7 @@
+//! The README's smallest complete program ("Using rt as a library"): a red ball
+//! rendered to `ball.png` on 4 threads. `cargo test -p rt-render --example ball`
+//! runs it and checks that the README shows this file's program, line for line.
+
 use rt_geom::{Shape, Sphere};
 use rt_math::DVec3;
 use rt_optics::{ImageSettings, Light, Material, Renderer, Rgb, SceneBuilder, ToneMap};
@@ -44,7 +48,8 @@ mod tests {
     #[test]
     fn the_readme_program_is_this_file_and_writes_its_png() {
         let this = include_str!("ball.rs");
-        let program = &this[..this.find("\n#[cfg(test)]").unwrap() + 1];
+        let start = this.find("\n\n").unwrap() + 2;
+        let program = &this[start..this.find("\n#[cfg(test)]").unwrap() + 1];
         assert_eq!(
             readme_program().trim_end(),
             program.trim_end(),
