@@ -7,26 +7,21 @@
 #![forbid(unsafe_code)]
 
 mod args;
-mod exr;
 mod farm;
 mod interrupt;
 mod merge;
-mod output;
-mod parallel;
-mod png;
+mod progress;
 mod stats;
 
 pub use args::{
     Cli, Command, CompatArg, FormatArg, FrameRange, MAX_TASKS, MergeArgs, PassArg, Region,
     RenderArgs, SceneArgs, TaskSplit, ToneMapArg,
 };
-pub use merge::MAX_PARTS;
-pub use output::{OutputFormat, PngCompression, png_bytes, write_image};
-pub use parallel::{MAX_FILM_PIXELS, RenderError, render_parallel};
 
 use miette::Report;
-use output::{Destination, Encoded};
 use rt_optics::{Compat, ImageSettings, Renderer, Tile, ToneMap};
+use rt_render::exr;
+use rt_render::{Destination, Encoded, OutputFormat};
 use rt_scene::{ErrorKind, LoadedScene};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -46,12 +41,40 @@ pub fn run(cli: Cli) -> ExitCode {
     let result = match cli.command {
         Command::Render(args) => render(&args),
         Command::Check { scene, scene_args } => check(&scene, &scene_args),
+        Command::Completions { shell } => {
+            let mut command = <Cli as clap::CommandFactory>::command();
+            clap_complete::generate(shell, &mut command, "rt", &mut std::io::stdout());
+            Ok(())
+        }
+        Command::Man { subcommand } => man(subcommand.as_deref()),
         Command::Merge(args) => merge::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(code) => code,
     }
+}
+
+/// `rt man [SUBCOMMAND]`: the manual page, from the same definitions as `--help`.
+fn man(subcommand: Option<&str>) -> Result<(), ExitCode> {
+    let command = <Cli as clap::CommandFactory>::command();
+    let page = match subcommand {
+        None => command,
+        Some(name) => command
+            .get_subcommands()
+            .find(|c| c.get_name() == name)
+            .cloned()
+            .map(|c| c.name(format!("rt-{name}")))
+            .ok_or_else(|| usage(format!("rt has no subcommand `{name}`")))?,
+    };
+    let mut out = Vec::new();
+    clap_mangen::Man::new(page)
+        .render(&mut out)
+        .and_then(|()| std::io::Write::write_all(&mut std::io::stdout(), &out))
+        .map_err(|e| {
+            eprintln!("error: cannot write the manual page: {e}");
+            ExitCode::from(EXIT_IO)
+        })
 }
 
 /// `rt check`.
@@ -206,7 +229,7 @@ struct Job<'a> {
     /// Whether the warnings have been reported (with the first frame built).
     warned: std::cell::Cell<bool>,
     format: OutputFormat,
-    passes: Vec<args::PassArg>,
+    passes: Vec<rt_render::Pass>,
 }
 
 fn render(args: &RenderArgs) -> Result<(), ExitCode> {
@@ -228,7 +251,7 @@ fn render(args: &RenderArgs) -> Result<(), ExitCode> {
         ));
     }
     let composition = compose(&args.scene, &args.scene_args)?;
-    let mut passes = args.passes.clone();
+    let mut passes: Vec<rt_render::Pass> = args.passes.iter().map(|&p| p.into()).collect();
     passes.sort_unstable();
     passes.dedup();
     let job = Job {
@@ -270,7 +293,7 @@ fn render(args: &RenderArgs) -> Result<(), ExitCode> {
     };
     let count = farm::chunk_frames(range, k, n).count() as u64;
     let progress = !args.quiet && std::io::stderr().is_terminal();
-    let bar = parallel::progress_bar(0, progress);
+    let bar = progress::bar(0, progress);
     let start = Instant::now();
     for (done, frame) in farm::chunk_frames(range, k, n).enumerate() {
         let path = pattern.path(frame);
@@ -345,7 +368,7 @@ fn render_frame(
         report_warnings(&warnings, &args.scene_args, args.quiet)?;
     }
     if let Destination::File(path) = destination {
-        if let Err(err) = output::check_folder(path) {
+        if let Err(err) = rt_render::check_folder(path) {
             eprintln!("error: {err}");
             return Err(ExitCode::from(EXIT_IO));
         }
@@ -365,7 +388,7 @@ fn render_frame(
                     image.height, image.height
                 )));
             }
-            let (a, b) = farm::share(u64::from(image.height), k, n);
+            let (a, b) = rt_render::share(u64::from(image.height), k, n);
             Tile {
                 x: 0,
                 y: a as u32,
@@ -399,7 +422,7 @@ fn render_frame(
     // A frame already written whole, at this size, is kept (`--resume`); one of
     // another size, or cut short by something other than rt, is rendered again.
     if let (true, Destination::File(path)) = (args.resume, destination) {
-        if output::is_complete_image(path, format, image.width, image.height) {
+        if rt_render::is_complete_image(path, format, image.width, image.height) {
             let line = format!("frame {frame}: {} is complete, skipped", path.display());
             if let Some(progress) = frames {
                 progress.start(frame, region.height);
@@ -422,17 +445,23 @@ fn render_frame(
         }
         None => {
             let show = !args.quiet && std::io::stderr().is_terminal();
-            own_bar = parallel::progress_bar(u64::from(region.height), show);
+            own_bar = progress::bar(u64::from(region.height), show);
             &own_bar
         }
     };
 
     let start = Instant::now();
-    let rendered = parallel::render_region(&renderer, region, !job.passes.is_empty(), threads, bar)
-        .map_err(|err| {
-            eprintln!("error: {err}");
-            ExitCode::from(EXIT_IO)
-        })?;
+    let rendered = rt_render::render_region(
+        &renderer,
+        region,
+        !job.passes.is_empty(),
+        threads,
+        &progress::Rows(bar),
+    )
+    .map_err(|err| {
+        eprintln!("error: {err}");
+        ExitCode::from(EXIT_IO)
+    })?;
     if frames.is_none() {
         bar.finish_and_clear();
     }
@@ -455,7 +484,7 @@ fn render_frame(
         OutputFormat::Png => Encoded::Png {
             film: &rendered.film,
             tonemap: &tonemap,
-            compression: args.png_compression,
+            compression: args.png_compression.into(),
         },
         OutputFormat::Exr => Encoded::Exr(exr::Part {
             info: Some(&info),
@@ -465,7 +494,7 @@ fn render_frame(
             passes: &rendered.passes,
         }),
     };
-    output::write_encoded(&encoded, threads, destination).map_err(|err| {
+    rt_render::write_encoded(&encoded, threads, destination).map_err(|err| {
         eprintln!("error: {err}");
         ExitCode::from(EXIT_IO)
     })?;
