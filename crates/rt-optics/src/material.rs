@@ -32,6 +32,12 @@ pub struct Material {
     pub matte_texture: Option<Texture>,
     /// A texture for the gloss colour (its colours should lie in `0..=1`).
     pub gloss_texture: Option<Texture>,
+    /// The strength of the specular highlight per channel (Blinn-Phong, see
+    /// [`Material::with_highlight`]); zero (the default) for none.
+    pub specular: Rgb,
+    /// The highlight's exponent: larger is smaller and sharper (POV-Ray's `roughness`
+    /// is its reciprocal). Unused while `specular` is zero.
+    pub shininess: f64,
 }
 
 impl Material {
@@ -43,6 +49,8 @@ impl Material {
         ior: 1.55,
         matte_texture: None,
         gloss_texture: None,
+        specular: Rgb::ZERO,
+        shininess: 50.0,
     };
 
     /// An opaque matte surface of the given colour.
@@ -96,6 +104,35 @@ impl Material {
             gloss,
             ..Self::DEFAULT
         }
+    }
+
+    /// This material with a specular highlight of strength `specular` (per channel)
+    /// and exponent `shininess` (at least 1): Blinn's model (J. F. Blinn, "Models of
+    /// light reflection for computer synthesized pictures", SIGGRAPH 1977), the
+    /// highlight term of Whitted's 1980 model with the half vector. Each light adds
+    /// `specular * colour * (n . h)^shininess` times the light's falloff and shadow
+    /// (as the matte term has them), where `h` is the unit vector halfway between the
+    /// directions to the light and to the eye, and `n` the shading normal; only where
+    /// the light is in front of the surface. Transparent surfaces get it too (glass
+    /// shows its highlights). Zero `specular` shades exactly as without it.
+    ///
+    /// ```
+    /// use rt_optics::{Material, Rgb};
+    /// let plastic = Material::matte(Rgb::new(0.6, 0.1, 0.1)).with_highlight(Rgb::splat(0.4), 80.0);
+    /// assert_eq!(plastic.shininess, 80.0);
+    /// ```
+    pub fn with_highlight(self, specular: Rgb, shininess: f64) -> Self {
+        Self {
+            specular,
+            shininess,
+            ..self
+        }
+    }
+
+    /// True if the material has a specular highlight.
+    #[inline]
+    pub fn has_highlight(&self) -> bool {
+        self.specular != Rgb::ZERO
     }
 
     /// This material with opacity `opacity` (`0` clear, `1` opaque).

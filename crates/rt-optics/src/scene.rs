@@ -186,6 +186,16 @@ impl Bounce {
     }
 }
 
+/// What a point light gives a surface point ([`Scene::point_terms`]).
+struct PointTerms {
+    /// `cos / |L|^2` times the shadow factor: the matte term's weight.
+    irradiance: f64,
+    /// `1 / |L|^2` times the shadow factor: the highlight's.
+    unblocked: f64,
+    /// The unit direction to the light.
+    to_light: DVec3,
+}
+
 /// The ray a transparent surface passes on.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Refraction {
@@ -208,7 +218,9 @@ impl Scene {
             .lights
             .iter()
             .map(|light| match *light {
-                Light::Point { position, .. } => Some((position, 0.0)),
+                Light::Point { position, .. } | Light::Spot { position, .. } => {
+                    Some((position, 0.0))
+                }
                 Light::Sphere { centre, radius, .. } => Some((centre, radius.max(0.0))),
                 Light::Directional { .. } => None,
             })
@@ -390,7 +402,31 @@ impl Scene {
         let shading = self.geometry.shading_normal(hit);
         // A texture scales `matte` and `gloss` (see `Material`), so where they are zero
         // their textures cannot make them otherwise, and the tests below hold.
-        if material.opacity > 0.0 && material.matte != Rgb::ZERO {
+        if material.has_highlight() {
+            // Highlights: the matte term and the highlight from one pass over the
+            // lights (one shadow ray each); a material without one takes the branch
+            // below, unchanged.
+            let smoothed;
+            let lit = if shading == hit.normal {
+                hit
+            } else {
+                smoothed = Hit {
+                    normal: shading,
+                    ..*hit
+                };
+                &smoothed
+            };
+            let view = -ray.dir.normalize();
+            let (matte, specular) =
+                self.lights_with_highlight(lit, view, material.shininess, walk.scratch);
+            if material.opacity > 0.0 && material.matte != Rgb::ZERO {
+                let weight = material.opacity * material.matte_at(hit, mesh_uv) * intensity;
+                if ORIGINAL || !self.is_dropped(weight) {
+                    colour += weight * matte;
+                }
+            }
+            colour += intensity * material.specular * specular;
+        } else if material.opacity > 0.0 && material.matte != Rgb::ZERO {
             let smoothed;
             let lit = if shading == hit.normal {
                 hit
@@ -573,6 +609,23 @@ impl Scene {
                         sum += colour * w;
                     }
                 }
+                Light::Spot {
+                    position,
+                    axis,
+                    colour,
+                    cos_inner,
+                    cos_outer,
+                    tightness,
+                } => {
+                    let to_point = (hit.point - position).normalize();
+                    let f = Light::spot_factor(axis, cos_inner, cos_outer, tightness, to_point);
+                    if f > 0.0 {
+                        let w = self.point_irradiance(hit, position, k, scratch);
+                        if w > 0.0 {
+                            sum += colour * (f * w);
+                        }
+                    }
+                }
                 Light::Directional { direction, colour } => {
                     let to_light = -direction.normalize();
                     let cos = hit.normal.dot(to_light);
@@ -617,6 +670,131 @@ impl Scene {
             }
         }
         sum
+    }
+
+    /// The matte light at `hit` ([`Scene::direct_light`]'s sum, the same bits) and
+    /// the Blinn-Phong highlight light for a viewer in unit direction `view` with
+    /// exponent `shininess` (see [`Material::with_highlight`]): each light's colour
+    /// times its falloff and shadow times `max(0, n . h)^shininess`. A sphere light's
+    /// highlight is the mean over its samples, as its matte light is. Kept out of
+    /// line, so that shading without highlights stays as small as before.
+    #[inline(never)]
+    fn lights_with_highlight(
+        &self,
+        hit: &Hit,
+        view: DVec3,
+        shininess: f64,
+        scratch: &mut Vec<Hit>,
+    ) -> (Rgb, Rgb) {
+        let blinn = |to_light: DVec3| {
+            let half = (to_light + view).normalize_or_zero();
+            hit.normal.dot(half).max(0.0).powf(shininess)
+        };
+        let mut sum = Rgb::ZERO;
+        let mut highlight = Rgb::ZERO;
+        for (k, light) in self.lights.iter().enumerate() {
+            match *light {
+                Light::Point { position, colour } => {
+                    if let Some(t) = self.point_terms(hit, position, k, scratch) {
+                        sum += colour * t.irradiance;
+                        highlight += colour * (t.unblocked * blinn(t.to_light));
+                    }
+                }
+                Light::Spot {
+                    position,
+                    axis,
+                    colour,
+                    cos_inner,
+                    cos_outer,
+                    tightness,
+                } => {
+                    let to_point = (hit.point - position).normalize();
+                    let f = Light::spot_factor(axis, cos_inner, cos_outer, tightness, to_point);
+                    if f > 0.0 {
+                        if let Some(t) = self.point_terms(hit, position, k, scratch) {
+                            sum += colour * (f * t.irradiance);
+                            highlight += colour * (f * t.unblocked * blinn(t.to_light));
+                        }
+                    }
+                }
+                Light::Directional { direction, colour } => {
+                    let to_light = -direction.normalize();
+                    let cos = hit.normal.dot(to_light);
+                    if !(cos > 0.0) {
+                        continue;
+                    }
+                    let origin = offset_ray_origin(hit.point, hit.normal, to_light);
+                    let shadow = Ray::new(origin, to_light);
+                    let from = Departure::from_hit(hit, to_light);
+                    let vis = self.transmittance(&shadow, from, f64::INFINITY, scratch);
+                    if vis > 0.0 {
+                        sum += colour * (cos * vis);
+                        highlight += colour * (vis * blinn(to_light));
+                    }
+                }
+                Light::Sphere {
+                    centre,
+                    radius,
+                    colour,
+                    samples,
+                } => {
+                    if samples <= 1 || !(radius > 0.0) {
+                        if let Some(t) = self.point_terms(hit, centre, k, scratch) {
+                            sum += colour * t.irradiance;
+                            highlight += colour * (t.unblocked * blinn(t.to_light));
+                        }
+                        continue;
+                    }
+                    let (mut w, mut h) = (0.0, 0.0);
+                    for i in 0..samples {
+                        let (s, normal) = Light::sphere_sample(centre, radius, i, samples);
+                        let to_point = hit.point - s;
+                        let cos_s = normal.dot(to_point) / to_point.length();
+                        if !(cos_s > 0.0) {
+                            continue;
+                        }
+                        if let Some(t) = self.point_terms(hit, s, k, scratch) {
+                            w += cos_s * t.irradiance;
+                            h += cos_s * t.unblocked * blinn(t.to_light);
+                        }
+                    }
+                    if w > 0.0 {
+                        sum += colour * (4.0 / f64::from(samples) * w);
+                        highlight += colour * (4.0 / f64::from(samples) * h);
+                    }
+                }
+            }
+        }
+        (sum, highlight)
+    }
+
+    /// What a point light at `position` (light number `light`) gives `hit`, if it is
+    /// in front of the surface and not wholly blocked: [`Scene::point_irradiance`]'s
+    /// value (the same bits), the falloff times the shadow factor without the cosine,
+    /// and the unit direction to the light.
+    fn point_terms(
+        &self,
+        hit: &Hit,
+        position: DVec3,
+        light: usize,
+        scratch: &mut Vec<Hit>,
+    ) -> Option<PointTerms> {
+        let to_light = position - hit.point;
+        let dist2 = to_light.length_squared();
+        let dist = dist2.sqrt();
+        let cos = hit.normal.dot(to_light) / dist;
+        if !(cos > 0.0) {
+            return None;
+        }
+        let origin = offset_ray_origin(hit.point, hit.normal, to_light);
+        let shadow = Ray::new(origin, position - origin);
+        let from = Departure::from_hit(hit, shadow.dir);
+        let vis = self.transmittance_to(&shadow, from, 1.0, Some(light), scratch);
+        (vis > 0.0).then(|| PointTerms {
+            irradiance: cos / dist2 * vis,
+            unblocked: vis / dist2,
+            to_light: to_light / dist,
+        })
     }
 
     /// `max(0, n . L^) / |L|^2` times the shadow factor, for a point light at

@@ -499,8 +499,18 @@ fn material(
     if let Some(t) = &def.texture {
         m = m.with_matte_texture(texture(t, bases, images)?);
     }
+    if let Some(c) = &def.specular {
+        m.specular = unit_colour(c, "specular strength")?;
+    }
+    if let Some(e) = &def.shininess {
+        m.shininess = closed_range(e, 1.0, MAX_SHININESS, "shininess")?;
+    }
     Ok(m)
 }
+
+/// The sharpest highlight a material may ask for: past it, `(n . h)^shininess` is a
+/// single point at any image size.
+const MAX_SHININESS: f64 = 100_000.0;
 
 /// A texture: the original's chess board or a 3D checker, in the solid's own
 /// coordinates.
@@ -651,7 +661,24 @@ fn light(def: &Spanned<LightDef>) -> Result<Light> {
             "remove it, or change `kind`",
         ))
     };
+    if !matches!(kind, LightKind::Spot) {
+        for (key, span) in [
+            ("point-at", l.point_at.as_ref().map(Spanned::span)),
+            ("falloff", l.falloff.as_ref().map(Spanned::span)),
+            ("tightness", l.tightness.as_ref().map(Spanned::span)),
+        ] {
+            if let Some(span) = span {
+                let what = match kind {
+                    LightKind::Point => "point",
+                    LightKind::Sphere => "sphere",
+                    _ => "directional",
+                };
+                return not_for(key, span, what);
+            }
+        }
+    }
     match kind {
+        LightKind::Spot => spot_light(def, colour),
         LightKind::Point | LightKind::Sphere => {
             let what = if matches!(kind, LightKind::Point) {
                 "point"
@@ -714,6 +741,81 @@ fn light(def: &Spanned<LightDef>) -> Result<Light> {
             Ok(Light::Directional { direction, colour })
         }
     }
+}
+
+/// A `kind = "spot"` light: `position`, the axis by `point-at` or `direction`, the
+/// cone by `radius` and `falloff` (degrees, POV-Ray's defaults 30 and 45) and
+/// `tightness` (default 0).
+fn spot_light(def: &Spanned<LightDef>, colour: Rgb) -> Result<Light> {
+    let l = def.get_ref();
+    let needs = |what: &str, add: &str| {
+        BuildError::new(
+            def.span(),
+            format!("a spot light needs {what}"),
+            add.to_owned(),
+        )
+    };
+    if let Some(n) = &l.samples {
+        return Err(BuildError::new(
+            n.span(),
+            "`samples` is not used by a spot light",
+            "remove it, or change `kind`",
+        ));
+    }
+    let position = vec3(
+        l.position
+            .as_ref()
+            .ok_or_else(|| needs("`position`", "`position` missing here"))?,
+    );
+    let (axis, span) = match (&l.point_at, &l.direction) {
+        (Some(p), None) => (vec3(p) - position, p.span()),
+        (None, Some(d)) => (vec3(d), d.span()),
+        (Some(p), Some(_)) => {
+            return Err(BuildError::new(
+                p.span(),
+                "a spot light takes `point-at` or `direction`, not both",
+                "remove one",
+            ));
+        }
+        (None, None) => {
+            return Err(needs(
+                "`point-at` (a point on its axis) or `direction`",
+                "`point-at` missing here",
+            ));
+        }
+    };
+    if !(axis.length_squared() > 0.0) || !axis.is_finite() {
+        return Err(BuildError::new(
+            span,
+            "a spot light's axis cannot be zero (`point-at` is its own position?)",
+            "expected a point other than `position`, or a non-zero direction",
+        ));
+    }
+    let radius = match &l.radius {
+        Some(r) => closed_range(r, 0.0, 90.0, "spot light radius (degrees)")?,
+        None => 30.0,
+    };
+    let falloff = match &l.falloff {
+        Some(f) => {
+            let f = closed_range(f, 0.0, 90.0, "spot light falloff (degrees)")?;
+            if f < radius {
+                return Err(BuildError::new(
+                    l.falloff.as_ref().map_or(0..0, Spanned::span),
+                    format!("the falloff {f} is inside the fully lit cone of radius {radius}"),
+                    "expected a falloff at least the radius",
+                ));
+            }
+            f
+        }
+        None => radius.max(45.0),
+    };
+    let tightness = match &l.tightness {
+        Some(t) => closed_range(t, 0.0, 10_000.0, "spot light tightness")?,
+        None => 0.0,
+    };
+    Ok(Light::spot(
+        position, axis, colour, radius, falloff, tightness,
+    ))
 }
 
 /// `s0 op s1 op ...` for an associative `op` (union, intersection) as a balanced tree,

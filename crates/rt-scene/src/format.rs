@@ -127,6 +127,10 @@ pub(crate) struct MaterialDef {
     pub balance: Option<Spanned<f64>>,
     pub opacity: Option<Spanned<f64>>,
     pub ior: Option<Spanned<Ior>>,
+    /// The strength of the Blinn-Phong highlight, per channel.
+    pub specular: Option<Spanned<Colour>>,
+    /// The highlight's exponent.
+    pub shininess: Option<Spanned<f64>>,
 }
 
 /// `texture = { kind = "chess" | "checker", ... }`.
@@ -177,6 +181,12 @@ pub(crate) struct LightDef {
     pub radius: Option<Spanned<f64>>,
     /// Sphere lights: how many points of the ball are sampled.
     pub samples: Option<Spanned<i64>>,
+    /// Spot lights: a point on the cone's axis (instead of `direction`).
+    pub point_at: Option<Spanned<Vec3>>,
+    /// Spot lights: the half-angle in degrees past which no light goes.
+    pub falloff: Option<Spanned<f64>>,
+    /// Spot lights: the exponent of the cosine across the cone.
+    pub tightness: Option<Spanned<f64>>,
 }
 
 /// The kind of a light.
@@ -186,6 +196,7 @@ pub(crate) enum LightKind {
     Point,
     Directional,
     Sphere,
+    Spot,
 }
 
 /// A solid: exactly one shape key (a primitive, a set operation on named solids, or
