@@ -88,7 +88,7 @@ pub struct MergeArgs {
     /// Tone mapping for PNG output (default: the one the parts were rendered with).
     #[arg(long, value_enum)]
     pub tonemap: Option<ToneMapArg>,
-    /// Exposure in stops for `srgb` (default: the parts').
+    /// Exposure in stops for `srgb` and `filmic` (default: the parts').
     #[arg(long, allow_negative_numbers = true, value_parser = parse_exposure)]
     pub exposure: Option<f64>,
     /// How hard to compress PNG output; the pixels are the same.
@@ -291,7 +291,7 @@ pub struct RenderArgs {
     /// Tone mapping for PNG output (default: the scene's).
     #[arg(long, value_enum)]
     pub tonemap: Option<ToneMapArg>,
-    /// Exposure in stops for `srgb` tone mapping (default: the scene's).
+    /// Exposure in stops for `srgb` and `filmic` tone mapping (default: the scene's).
     #[arg(long, allow_negative_numbers = true, value_parser = parse_exposure)]
     pub exposure: Option<f64>,
     /// Whose rules form the image (default: the scene's `[image] compat`): `rt`, or
@@ -492,6 +492,9 @@ pub enum ToneMapArg {
     Normalize,
     /// Exposure, then the sRGB transfer curve.
     Srgb,
+    /// Exposure, then a filmic curve (Narkowicz's ACES fit) that rolls bright values
+    /// off to white instead of clipping, then the sRGB curve.
+    Filmic,
 }
 
 /// Image formation rules selectable on the command line (see `rt_optics::Compat`).

@@ -412,7 +412,10 @@ fn render_frame(
         }
         (None, None) => whole,
     };
-    if region != whole && format == OutputFormat::Png && !matches!(tonemap, ToneMap::Srgb { .. }) {
+    if region != whole
+        && format == OutputFormat::Png
+        && !matches!(tonemap, ToneMap::Srgb { .. } | ToneMap::Filmic { .. })
+    {
         return Err(usage(
             "the `normalize` tone map divides by the whole image's largest value, which a \
              region does not know: render the region to .exr and `rt merge` the parts, or \
@@ -587,7 +590,7 @@ fn settings(loaded: &LoadedScene, args: &RenderArgs) -> (ImageSettings, ToneMap)
         compat,
     };
     let exposure = args.exposure.unwrap_or(match loaded.tonemap {
-        ToneMap::Srgb { exposure } => exposure,
+        ToneMap::Srgb { exposure } | ToneMap::Filmic { exposure } => exposure,
         ToneMap::Normalize | ToneMap::OriginalNormalize => 0.0,
     });
     // `normalize` is the original's own under its image formation, rt's otherwise.
@@ -598,8 +601,10 @@ fn settings(loaded: &LoadedScene, args: &RenderArgs) -> (ImageSettings, ToneMap)
     let tonemap = match args.tonemap {
         Some(ToneMapArg::Normalize) => normalize,
         Some(ToneMapArg::Srgb) => ToneMap::Srgb { exposure },
+        Some(ToneMapArg::Filmic) => ToneMap::Filmic { exposure },
         None => match loaded.tonemap {
             ToneMap::Srgb { .. } => ToneMap::Srgb { exposure },
+            ToneMap::Filmic { .. } => ToneMap::Filmic { exposure },
             ToneMap::Normalize | ToneMap::OriginalNormalize => normalize,
         },
     };

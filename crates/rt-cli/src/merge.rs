@@ -68,7 +68,7 @@ fn fail(code: u8, message: impl std::fmt::Display) -> ExitCode {
 /// The tone map the parts were rendered with, or the command line's.
 fn tone_map(info: &ImageInfo, args: &MergeArgs) -> ToneMap {
     let exposure = args.exposure.unwrap_or(match info.tonemap {
-        ToneMap::Srgb { exposure } => exposure,
+        ToneMap::Srgb { exposure } | ToneMap::Filmic { exposure } => exposure,
         ToneMap::Normalize | ToneMap::OriginalNormalize => 0.0,
     });
     let normalize = match info.compat {
@@ -78,8 +78,10 @@ fn tone_map(info: &ImageInfo, args: &MergeArgs) -> ToneMap {
     match args.tonemap {
         Some(ToneMapArg::Normalize) => normalize,
         Some(ToneMapArg::Srgb) => ToneMap::Srgb { exposure },
+        Some(ToneMapArg::Filmic) => ToneMap::Filmic { exposure },
         None => match info.tonemap {
             ToneMap::Srgb { .. } => ToneMap::Srgb { exposure },
+            ToneMap::Filmic { .. } => ToneMap::Filmic { exposure },
             other => other,
         },
     }

@@ -665,3 +665,55 @@ fn scenes_from_standard_input_and_images_to_standard_output() {
     );
     assert_eq!(out.status.code(), Some(2));
 }
+
+#[test]
+fn filmic_tiles_merge_and_crop_like_srgb() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let size = [
+        "--width",
+        "30",
+        "--height",
+        "20",
+        "--tonemap",
+        "filmic",
+        "--exposure",
+        "1",
+    ];
+    let whole = d.join("whole.png");
+    ok(render("scenes/highlights.toml", &whole, &size));
+    let parts: Vec<PathBuf> = (0..3)
+        .map(|k| {
+            let part = d.join(format!("f{k}.exr"));
+            let tile = format!("{k}/3");
+            let mut args = vec!["--tile", &tile];
+            args.extend_from_slice(&size);
+            ok(render("scenes/highlights.toml", &part, &args));
+            part
+        })
+        .collect();
+    let merged = d.join("merged.png");
+    ok(merge(&parts, &merged));
+    assert!(bytes(&merged) == bytes(&whole));
+    // Not the sRGB image: the curve changes the bytes.
+    let srgb = d.join("srgb.png");
+    ok(render(
+        "scenes/highlights.toml",
+        &srgb,
+        &[
+            "--width",
+            "30",
+            "--height",
+            "20",
+            "--tonemap",
+            "srgb",
+            "--exposure",
+            "1",
+        ],
+    ));
+    assert!(bytes(&srgb) != bytes(&whole));
+    let crop = d.join("crop.png");
+    let mut args = vec!["--region", "5,5,20,15"];
+    args.extend_from_slice(&size);
+    ok(render("scenes/highlights.toml", &crop, &args));
+}

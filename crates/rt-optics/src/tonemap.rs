@@ -14,6 +14,16 @@ pub enum ToneMap {
         /// Exposure in stops.
         exposure: f64,
     },
+    /// Multiply by `2^exposure`, then a filmic curve that rolls bright values off
+    /// towards white instead of clipping them, then the sRGB transfer curve: Krzysztof
+    /// Narkowicz's fit of the ACES reference rendering transform, "ACES Filmic Tone
+    /// Mapping Curve" (2016), `f(x) = x (2.51 x + 0.03) / (x (2.43 x + 0.59) + 0.14)`,
+    /// clamped to `0..=1`, per channel ([`filmic`]). Mid grey 0.18 maps to about
+    /// 0.27 (linear) and the curve reaches white near 11.
+    Filmic {
+        /// Exposure in stops.
+        exposure: f64,
+    },
     /// The original program's `normalize` exactly ([`crate::Compat::Original`], its
     /// `ConvertPixelValue`): each component `v` becomes `int(255 v / max)`,
     /// truncated and clamped to `0..=255`, where `max` is the largest component of
@@ -55,6 +65,9 @@ impl ToneMap {
                 scale: exposure.exp2(),
                 srgb: true,
             },
+            ToneMap::Filmic { exposure } => Rule::Filmic {
+                scale: exposure.exp2(),
+            },
             ToneMap::OriginalNormalize => Rule::Truncate {
                 max: f64::from(film.sample_peak().unwrap_or_else(|| film.max_component())),
             },
@@ -74,6 +87,8 @@ pub struct Rgb8Mapping {
 enum Rule {
     /// Scale, clip to `0..=1`, the sRGB curve if `srgb`, then round to `0..=255`.
     Round { scale: f64, srgb: bool },
+    /// Scale, [`filmic`], the sRGB curve, round to `0..=255`.
+    Filmic { scale: f64 },
     /// `int(255 v / max)` clamped to `0..=255`: the original's rule, computed in the
     /// same order, so that a component equal to `max` gives 255 exactly.
     Truncate { max: f64 },
@@ -93,6 +108,7 @@ impl Rgb8Mapping {
                     (v * 255.0).round() as u8
                 }
             }
+            Rule::Filmic { scale } => srgb_byte(filmic(f64::from(v) * scale)),
             Rule::Truncate { max } => {
                 if !(max > 0.0) {
                     return 0;
@@ -117,6 +133,16 @@ impl Rgb8Mapping {
             }
         }
     }
+}
+
+/// The filmic curve of [`ToneMap::Filmic`] (Narkowicz's ACES fit): linear scene
+/// values `>= 0` to linear display values in `0..=1` (negative and NaN give 0).
+pub fn filmic(x: f64) -> f64 {
+    if !(x > 0.0) {
+        return 0.0;
+    }
+    let (a, b, c, d, e) = (2.51, 0.03, 2.43, 0.59, 0.14);
+    ((x * (a * x + b)) / (x * (c * x + d) + e)).clamp(0.0, 1.0)
 }
 
 /// The sRGB transfer function (IEC 61966-2-1) from linear `0..=1`.
@@ -195,6 +221,30 @@ fn srgb_table() -> &'static SrgbTable {
 
 #[cfg(test)]
 mod tests {
+    use super::filmic;
+
+    #[test]
+    fn the_filmic_curve_rolls_off_to_white_and_keeps_black() {
+        assert_eq!(filmic(0.0), 0.0);
+        assert_eq!(filmic(-1.0), 0.0);
+        assert_eq!(filmic(f64::NAN), 0.0);
+        // Narkowicz's fit at mid grey: 0.18 (2.51 0.18 + 0.03) / (0.18 (2.43 0.18 +
+        // 0.59) + 0.14).
+        let grey = 0.18 * (2.51 * 0.18 + 0.03) / (0.18 * (2.43 * 0.18 + 0.59) + 0.14);
+        assert_eq!(filmic(0.18), grey);
+        assert!((grey - 0.2669).abs() < 1e-3, "{grey}");
+        // Monotone, below the identity's clip for bright values, white from about 11.
+        let mut last = 0.0;
+        for i in 1..2000 {
+            let x = f64::from(i) * 0.01;
+            let y = filmic(x);
+            assert!(y >= last, "{x}");
+            last = y;
+        }
+        assert!(filmic(2.0) < 1.0 && filmic(2.0) > 0.9);
+        assert_eq!(filmic(12.0), 1.0);
+    }
+
     use super::*;
     use crate::Tile;
 

@@ -130,6 +130,9 @@ impl ImageInfo {
             ToneMap::Normalize => "normalize".to_owned(),
             ToneMap::OriginalNormalize => "original-normalize".to_owned(),
             ToneMap::Srgb { exposure } => format!("srgb {exposure} {:#018x}", exposure.to_bits()),
+            ToneMap::Filmic { exposure } => {
+                format!("filmic {exposure} {:#018x}", exposure.to_bits())
+            }
         };
         let passes: Vec<_> = self.passes.iter().map(|&p| p.name()).collect();
         vec![
@@ -207,6 +210,9 @@ impl ImageInfo {
         let tonemap = match field("tonemap")? {
             "normalize" => ToneMap::Normalize,
             "original-normalize" => ToneMap::OriginalNormalize,
+            value if value.starts_with("filmic ") => ToneMap::Filmic {
+                exposure: f64::from_bits(bits("tonemap", value)?),
+            },
             value if value.starts_with("srgb ") => ToneMap::Srgb {
                 exposure: f64::from_bits(bits("tonemap", value)?),
             },

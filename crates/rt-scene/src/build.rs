@@ -302,6 +302,7 @@ fn image_settings(def: &ImageDef) -> Result<(ImageSettings, ToneMap)> {
         (ToneMapDef::Normalize, Compat::Original) => ToneMap::OriginalNormalize,
         (ToneMapDef::Normalize, Compat::Rt) => ToneMap::Normalize,
         (ToneMapDef::Srgb, _) => ToneMap::Srgb { exposure },
+        (ToneMapDef::Filmic, _) => ToneMap::Filmic { exposure },
     };
     let adaptive = match &def.adaptive {
         Some(c) => Some(closed_range(

@@ -63,6 +63,7 @@ pub(crate) enum CompatDef {
 pub(crate) enum ToneMapDef {
     Normalize,
     Srgb,
+    Filmic,
 }
 
 /// `[camera]`: the original's zoom camera, or a look-at camera.
