@@ -320,8 +320,9 @@ impl SceneError {
 }
 
 /// Names other renderers give keys of rt's (POV-Ray's camera `location`, `look_at`
-/// and `angle`, pbrt's `LookAt` from and to, Blender's lamps), and rt's key for each.
-const FOREIGN_KEYS: [(&str, &str); 8] = [
+/// and `angle`, pbrt's `LookAt` from and to, Blender's lamps, the ACES tone curve),
+/// and rt's key or value for each.
+const FOREIGN_KEYS: [(&str, &str); 9] = [
     ("location", "eye"),
     ("look_at", "target"),
     ("look-at", "target"),
@@ -330,6 +331,7 @@ const FOREIGN_KEYS: [(&str, &str); 8] = [
     ("from", "eye"),
     ("to", "target"),
     ("lamps", "lights"),
+    ("aces", "filmic"),
 ];
 
 /// The words between backticks in `text`, in order.
