@@ -38,6 +38,11 @@ pub struct Material {
     /// The highlight's exponent: larger is smaller and sharper (POV-Ray's `roughness`
     /// is its reciprocal). Unused while `specular` is zero.
     pub shininess: f64,
+    /// How much of each channel the solid's interior absorbs per unit length
+    /// (Beer-Lambert: light that travels `d` inside keeps `exp(-absorption d)`), for
+    /// coloured glass; zero (the default) for a clear interior. See
+    /// [`Material::with_tint`].
+    pub absorption: Rgb,
 }
 
 impl Material {
@@ -51,6 +56,7 @@ impl Material {
         gloss_texture: None,
         specular: Rgb::ZERO,
         shininess: 50.0,
+        absorption: Rgb::ZERO,
     };
 
     /// An opaque matte surface of the given colour.
@@ -125,6 +131,25 @@ impl Material {
         Self {
             specular,
             shininess,
+            ..self
+        }
+    }
+
+    /// This material with an interior that leaves `colour` (each component in
+    /// `0 < c <= 1`) of white light after `distance` (> 0): absorption `-ln(c) /
+    /// distance` per channel (the Beer-Lambert law; POV-Ray's `fade_colour` and
+    /// `fade_distance` name the same idea). It takes effect where a ray travels inside
+    /// the solid, as the medium there is found (by containment, as for the index).
+    ///
+    /// ```
+    /// use rt_optics::{Material, Rgb};
+    /// let ruby = Material::glass(1.77).with_tint(Rgb::new(0.9, 0.1, 0.2), 1.0);
+    /// assert!((ruby.absorption.x - -(0.9f64).ln()).abs() < 1e-15);
+    /// ```
+    pub fn with_tint(self, colour: Rgb, distance: f64) -> Self {
+        let a = |c: f64| if c >= 1.0 { 0.0 } else { -c.ln() / distance };
+        Self {
+            absorption: Rgb::new(a(colour.x), a(colour.y), a(colour.z)),
             ..self
         }
     }

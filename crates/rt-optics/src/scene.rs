@@ -205,6 +205,46 @@ pub struct Refraction {
     pub weight: f64,
     /// The refractive index of the medium it travels in.
     pub ior: f64,
+    /// The surface tag of the material whose interior that medium is, if it absorbs
+    /// light ([`Material::absorption`]); `SurfaceTag::MAX` for a clear medium.
+    pub absorbing: SurfaceTag,
+}
+
+/// The medium a ray travels in: its index, and the surface tag of the material
+/// whose interior absorbs light along it ([`Material::absorption`]), or
+/// [`CLEAR`] for a medium that absorbs nothing. A tag rather than the coefficients,
+/// so that a medium stays two words in the recursion.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Medium {
+    ior: f64,
+    absorbing: SurfaceTag,
+}
+
+/// [`Medium::absorbing`] of a medium that absorbs nothing.
+const CLEAR: SurfaceTag = SurfaceTag::MAX;
+
+impl Medium {
+    /// A clear medium of index `ior`.
+    fn clear(ior: f64) -> Self {
+        Self {
+            ior,
+            absorbing: CLEAR,
+        }
+    }
+
+    /// True if it absorbs.
+    #[inline]
+    fn absorbs(&self) -> bool {
+        self.absorbing != CLEAR
+    }
+}
+
+/// The fraction of each channel left after `distance` through an interior of
+/// absorption `absorption`: `exp(-absorption distance)` (1 for a channel it does not
+/// absorb, even at an infinite distance).
+fn beer_lambert(absorption: Rgb, distance: f64) -> Rgb {
+    let t = |a: f64| if a > 0.0 { (-a * distance).exp() } else { 1.0 };
+    Rgb::new(t(absorption.x), t(absorption.y), t(absorption.z))
 }
 
 impl Scene {
@@ -253,7 +293,7 @@ impl Scene {
             ray,
             Departure::ANYWHERE,
             intensity,
-            medium_ior,
+            Medium::clear(medium_ior),
             depth,
             &mut walk,
         )
@@ -280,7 +320,7 @@ impl Scene {
             ray,
             Departure::ANYWHERE,
             Rgb::ONE,
-            self.options.ambient_ior,
+            Medium::clear(self.options.ambient_ior),
             0,
             &mut walk,
         );
@@ -296,7 +336,7 @@ impl Scene {
         ray: &Ray,
         from: Departure,
         intensity: Rgb,
-        medium_ior: f64,
+        medium: Medium,
         depth: u32,
         walk: &mut Walk<'_>,
     ) -> Rgb {
@@ -312,6 +352,12 @@ impl Scene {
             .geometry
             .closest_hit_from(ray, from, 0.0, f64::INFINITY, scratch)
         else {
+            if medium.absorbs() {
+                // Through an absorbing medium to infinity: only channels it does not
+                // absorb get there.
+                let absorption = self.material_of(medium.absorbing).absorption;
+                return intensity * self.background * beer_lambert(absorption, f64::INFINITY);
+            }
             return intensity * self.background;
         };
         if ORIGINAL {
@@ -328,7 +374,13 @@ impl Scene {
                 return Rgb::ZERO;
             }
         }
-        self.shade::<ORIGINAL>(ray, &hit, intensity, medium_ior, depth, walk)
+        let light = self.shade::<ORIGINAL>(ray, &hit, intensity, medium, depth, walk);
+        if medium.absorbs() {
+            let absorption = self.material_of(medium.absorbing).absorption;
+            light * beer_lambert(absorption, hit.t * ray.dir.length())
+        } else {
+            light
+        }
     }
 
     /// True if a ray of this intensity is not followed.
@@ -391,10 +443,11 @@ impl Scene {
         ray: &Ray,
         hit: &Hit,
         intensity: Rgb,
-        medium_ior: f64,
+        medium: Medium,
         depth: u32,
         walk: &mut Walk<'_>,
     ) -> Rgb {
+        let medium_ior = medium.ior;
         let material = self.material(hit);
         let mesh_uv = self.mesh_uv(material, hit);
         let mut colour = Rgb::ZERO;
@@ -458,7 +511,10 @@ impl Scene {
                 &refraction.ray,
                 Departure::from_hit(hit, refraction.ray.dir),
                 refraction.weight * intensity,
-                refraction.ior,
+                Medium {
+                    ior: refraction.ior,
+                    absorbing: refraction.absorbing,
+                },
                 depth + 1,
                 walk,
             );
@@ -476,7 +532,7 @@ impl Scene {
             &bounce.reflected,
             Departure::from_hit(hit, bounce.reflected.dir),
             reflected_intensity,
-            medium_ior,
+            medium,
             depth + 1,
             walk,
         );
@@ -535,7 +591,8 @@ impl Scene {
             let cos_i = cos_i.min(1.0);
             // Stepped to the side the ray goes on to; a refracted ray starts here too.
             let past = offset_ray_origin(hit.point, geometric, d);
-            let (n1, n2) = (medium_ior, self.medium_past(hit, past));
+            let (n2, absorbing) = self.medium_past(hit, past);
+            let n1 = medium_ior;
             let eta = n1 / n2;
             let sin2_t = eta * eta * (1.0 - cos_i * cos_i);
             if sin2_t >= 1.0 {
@@ -548,6 +605,7 @@ impl Scene {
                     ray: Ray::new(past, dir),
                     weight: (1.0 - reflectance) * transparency,
                     ior: n2,
+                    absorbing,
                 });
             }
         }
@@ -562,14 +620,25 @@ impl Scene {
 
     /// The refractive index of the medium at `past`, a point just beyond `hit`'s
     /// surface (see the module docs).
-    fn medium_past(&self, hit: &Hit, past: DVec3) -> f64 {
+    fn medium_past(&self, hit: &Hit, past: DVec3) -> (f64, SurfaceTag) {
+        let of = |tag: SurfaceTag| {
+            let m = self.material_of(tag);
+            (
+                m.ior,
+                if m.absorption == Rgb::ZERO {
+                    CLEAR
+                } else {
+                    tag
+                },
+            )
+        };
         match self.geometry.tag_near(hit.solid, past) {
-            Some(tag) => self.material_of(tag).ior,
+            Some(tag) => of(tag),
             // Entering a surface where no solid with a material holds the point beyond:
             // a complement, or an open mesh such as a scanned model with holes. Take
             // the surface's own index, so a glass scan refracts.
-            None if hit.entering => self.material(hit).ior,
-            None => self.options.ambient_ior,
+            None if hit.entering => of(hit.tag),
+            None => (self.options.ambient_ior, CLEAR),
         }
     }
 

@@ -506,6 +506,32 @@ fn material(
     if let Some(e) = &def.shininess {
         m.shininess = closed_range(e, 1.0, MAX_SHININESS, "shininess")?;
     }
+    let distance = match &def.tint_distance {
+        Some(d) => positive(d, "tint distance")?,
+        None => 1.0,
+    };
+    match &def.tint {
+        Some(c) => {
+            let colour = unit_colour(c, "tint")?;
+            if colour.min_element() <= 0.0 {
+                return Err(BuildError::new(
+                    c.span(),
+                    "a tint component of 0 would absorb all light at once",
+                    "expected every component above 0 (and at most 1)",
+                ));
+            }
+            m = m.with_tint(colour, distance);
+        }
+        None => {
+            if let Some(d) = &def.tint_distance {
+                return Err(BuildError::new(
+                    d.span(),
+                    "`tint-distance` without `tint`",
+                    "add `tint = [r, g, b]`, the colour left after this distance",
+                ));
+            }
+        }
+    }
     Ok(m)
 }
 

@@ -132,6 +132,10 @@ pub(crate) struct MaterialDef {
     pub specular: Option<Spanned<Colour>>,
     /// The highlight's exponent.
     pub shininess: Option<Spanned<f64>>,
+    /// Coloured glass: the colour white light keeps after `tint-distance` inside.
+    pub tint: Option<Spanned<Colour>>,
+    /// The distance at which the interior leaves `tint`.
+    pub tint_distance: Option<Spanned<f64>>,
 }
 
 /// `texture = { kind = "chess" | "checker", ... }`.
