@@ -250,7 +250,7 @@ impl SceneBuilder {
         let mut scene = Scene {
             geometry: Aggregate::new(self.objects),
             materials: self.materials,
-            lights: self.lights,
+            lights: self.lights.into(),
             background: self.background,
             camera: self.camera,
             options: self.options,

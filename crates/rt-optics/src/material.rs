@@ -43,6 +43,20 @@ pub struct Material {
     /// coloured glass; zero (the default) for a clear interior. See
     /// [`Material::with_tint`].
     pub absorption: Rgb,
+    /// Light the surface gives off by itself, as a radiance per channel (what a ray
+    /// that meets it brings back, before the other terms): a glowing solid that is
+    /// seen, in mirrors and through glass, but that lights nothing (it is not
+    /// sampled as a light; put a light inside or behind it for that). `None` (the
+    /// default) for none: an option rather than a zero colour, so that shading asks
+    /// one question of every surface rather than three.
+    pub emission: Option<Rgb>,
+    /// The width `α` of the GGX distribution of microfacet normals that spreads the
+    /// mirror and refracted rays ([`Material::with_roughness`]); zero (the default)
+    /// for a perfectly smooth surface.
+    pub roughness: f64,
+    /// How many directions a rough surface spreads its rays over, where a camera
+    /// sample first meets one (see [`Material::with_roughness`]); at least 1.
+    pub rough_samples: u32,
 }
 
 impl Material {
@@ -57,6 +71,9 @@ impl Material {
         specular: Rgb::ZERO,
         shininess: 50.0,
         absorption: Rgb::ZERO,
+        emission: None,
+        roughness: 0.0,
+        rough_samples: 16,
     };
 
     /// An opaque matte surface of the given colour.
@@ -150,6 +167,51 @@ impl Material {
         let a = |c: f64| if c >= 1.0 { 0.0 } else { -c.ln() / distance };
         Self {
             absorption: Rgb::new(a(colour.x), a(colour.y), a(colour.z)),
+            ..self
+        }
+    }
+
+    /// This material glowing with radiance `emission` (see [`Material::emission`]).
+    ///
+    /// ```
+    /// use rt_optics::{Material, Rgb};
+    /// let neon = Material::matte(Rgb::ZERO).with_emission(Rgb::new(4.0, 0.5, 2.0));
+    /// assert_eq!(neon.emission, Some(Rgb::new(4.0, 0.5, 2.0)));
+    /// ```
+    pub fn with_emission(self, emission: Rgb) -> Self {
+        Self {
+            emission: (emission != Rgb::ZERO).then_some(emission),
+            ..self
+        }
+    }
+
+    /// This material with rough mirror and refraction: GGX microfacets of width
+    /// `roughness` (`α`, from 0 for a perfect surface to about 1 for a very rough
+    /// one; Walter, Marschner, Li, Torrance, "Microfacet Models for Refraction
+    /// through Rough Surfaces", EGSR 2007), spread over `samples` directions.
+    ///
+    /// Where a camera sample first meets a rough surface, its mirror and refracted
+    /// rays become `samples` pairs, each about a microfacet normal drawn from the
+    /// distribution of the normals the ray can see (Heitz, "Sampling the GGX
+    /// Distribution of Visible Normals", JCGT 7(4), 2018) by a fixed stratified
+    /// pattern shuffled by the pixel, the sample and the depth; each ray carries
+    /// the smooth surface's weight for that normal (Fresnel by the microfacet)
+    /// times Smith's masking `G1` of its direction, divided by `samples`, and none
+    /// where it would leave on the wrong side. So a rough mirror never returns more
+    /// than the smooth one. Rough surfaces further along those rays take one
+    /// direction each (drawn differently for each branch), so a path costs
+    /// `samples` times more, not `samples` to the power of its depth. Roughness 0
+    /// shades exactly as a smooth surface.
+    ///
+    /// ```
+    /// use rt_optics::{Material, Rgb};
+    /// let brushed = Material::mirror(Rgb::splat(0.8)).with_roughness(0.2, 16);
+    /// assert_eq!((brushed.roughness, brushed.rough_samples), (0.2, 16));
+    /// ```
+    pub fn with_roughness(self, roughness: f64, samples: u32) -> Self {
+        Self {
+            roughness,
+            rough_samples: samples.max(1),
             ..self
         }
     }

@@ -17,7 +17,7 @@
 //! it: a tile traces the probes of the pixels around it too.
 
 use crate::passes::PassSum;
-use crate::sampling::lens_sample;
+use crate::sampling::{lens_sample, sample_seed};
 use crate::{Compat, Film, PassPixel, Rgb, Scene, Tile};
 use rt_geom::Hit;
 use rt_math::Ray;
@@ -184,7 +184,8 @@ impl<'a> Renderer<'a> {
             return self.original_sample(si, sj, peak, scratch);
         }
         let ray = self.rt_ray(x, y, i, j);
-        self.scene.trace(&ray, Rgb::ONE, scratch)
+        self.scene
+            .trace_seeded(&ray, sample_seed(x, y, j * aa + i), scratch)
     }
 
     /// The camera ray of sub-pixel sample `(i, j)` of pixel `(x, y)` by rt's rules:
@@ -266,7 +267,10 @@ impl<'a> Renderer<'a> {
     /// and recursion ([`Scene::trace_original`]), `None` if it is ambiguous.
     fn original_trace(&self, si: u64, sj: u64, scratch: &mut Vec<Hit>) -> Option<Rgb> {
         let ray = self.original_ray(si, sj);
-        self.scene.trace_original(&ray, scratch)
+        // The large image's sample coordinates fit `u32` for any image the film can
+        // hold; wrapping would only repeat a rough pattern.
+        self.scene
+            .trace_original_seeded(&ray, sample_seed(si as u32, sj as u32, 0), scratch)
     }
 
     /// The camera ray of sample `(si, sj)` of the large image under

@@ -22,6 +22,18 @@ pub fn pixel_seed(x: u32, y: u32) -> u32 {
     pcg_hash(x.wrapping_add(pcg_hash(y)))
 }
 
+/// The key of camera sample `sample` of pixel `(x, y)`, from which the patterns
+/// along its path are drawn (rough surfaces' directions): the three numbers times
+/// large odd constants, exclusive-or'd (the spatial hash of Teschner et al.,
+/// "Optimized Spatial Hashing for Collision Detection of Deformable Objects", VMV
+/// 2003). It is cheap because every camera sample computes it; the patterns hash it
+/// again ([`pcg_hash`]) where they are drawn. Two samples with one key would share
+/// their patterns, which is harmless.
+#[inline]
+pub fn sample_seed(x: u32, y: u32, sample: u32) -> u32 {
+    x.wrapping_mul(0x8da6_b343) ^ y.wrapping_mul(0xd816_3841) ^ sample.wrapping_mul(0xcb1a_b31f)
+}
+
 /// Element `i` of the pseudo-random permutation number `p` of `0..len` (`len >= 1`,
 /// `i < len`): a hash that is a bijection on the smallest power-of-two range holding
 /// `len`, walked in cycles until it lands below `len`. Kensler, "Correlated

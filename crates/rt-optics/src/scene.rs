@@ -70,7 +70,9 @@
 //! it leaves into whatever contains the point past its exit, or the ambient medium.
 
 use crate::compat::TIE_TOLERANCE;
-use crate::{Camera, Light, Material, Rgb, Surface};
+use crate::microfacet::{ggx_visible_normal, smith_g1};
+use crate::sampling::{correlated_multi_jitter, pcg_hash};
+use crate::{Camera, Light, Lights, Material, Rgb, Surface};
 use rt_geom::{Aggregate, Departure, Hit, SurfaceTag, offset_ray_origin};
 use rt_math::{DVec2, DVec3, Ray};
 
@@ -136,6 +138,12 @@ struct Walk<'s> {
     scratch: &'s mut Vec<Hit>,
     tie: bool,
     rays_left: u32,
+    /// The seed of the patterns rough surfaces draw directions from: the camera
+    /// sample's, then each branch's own below a rough surface.
+    seed: u32,
+    /// True below a rough surface that split the ray: later rough surfaces take one
+    /// direction each.
+    split: bool,
 }
 
 /// Everything that decides what a ray sees.
@@ -146,7 +154,7 @@ pub struct Scene {
     /// Materials, indexed by surface tag.
     pub materials: Vec<Material>,
     /// The lights.
-    pub lights: Vec<Light>,
+    pub lights: Lights,
     /// What a ray that hits nothing sees (times its intensity).
     pub background: Rgb,
     /// How film positions become rays.
@@ -262,6 +270,17 @@ impl Scene {
                     Some((position, 0.0))
                 }
                 Light::Sphere { centre, radius, .. } => Some((centre, radius.max(0.0))),
+                Light::Area {
+                    corner,
+                    edge_u,
+                    edge_v,
+                    ..
+                } => {
+                    // The ball around the parallelogram: its centre, and half its
+                    // longer diagonal.
+                    let half = 0.5 * (edge_u + edge_v).length().max((edge_u - edge_v).length());
+                    Some((corner + 0.5 * (edge_u + edge_v), half))
+                }
                 Light::Directional { .. } => None,
             })
             .collect();
@@ -288,7 +307,7 @@ impl Scene {
         depth: u32,
         scratch: &mut Vec<Hit>,
     ) -> Rgb {
-        let mut walk = self.walk(scratch);
+        let mut walk = self.walk(scratch, 0);
         self.trace_from::<false>(
             ray,
             Departure::ANYWHERE,
@@ -300,12 +319,30 @@ impl Scene {
     }
 
     /// A new sample's walk.
-    fn walk<'s>(&self, scratch: &'s mut Vec<Hit>) -> Walk<'s> {
+    fn walk<'s>(&self, scratch: &'s mut Vec<Hit>, seed: u32) -> Walk<'s> {
         Walk {
             scratch,
             tie: false,
             rays_left: self.options.max_rays,
+            seed,
+            split: false,
         }
+    }
+
+    /// [`Scene::trace`] for a camera ray of full intensity whose rough surfaces
+    /// ([`Material::with_roughness`]) draw their directions from patterns seeded by
+    /// `seed` (the renderer's [`crate::sampling::sample_seed`] of the pixel and
+    /// sample; [`Scene::trace`] uses 0).
+    pub fn trace_seeded(&self, ray: &Ray, seed: u32, scratch: &mut Vec<Hit>) -> Rgb {
+        let mut walk = self.walk(scratch, seed);
+        self.trace_from::<false>(
+            ray,
+            Departure::ANYWHERE,
+            Rgb::ONE,
+            Medium::clear(self.options.ambient_ior),
+            0,
+            &mut walk,
+        )
     }
 
     /// The light a camera ray carries back by the original program's recursion
@@ -315,7 +352,18 @@ impl Scene {
     /// ambiguous. The rest of an ambiguous sample is not traced: the original
     /// abandons it too.
     pub fn trace_original(&self, ray: &Ray, scratch: &mut Vec<Hit>) -> Option<Rgb> {
-        let mut walk = self.walk(scratch);
+        self.trace_original_seeded(ray, 0, scratch)
+    }
+
+    /// [`Scene::trace_original`] with rough surfaces seeded by `seed`, as
+    /// [`Scene::trace_seeded`].
+    pub fn trace_original_seeded(
+        &self,
+        ray: &Ray,
+        seed: u32,
+        scratch: &mut Vec<Hit>,
+    ) -> Option<Rgb> {
+        let mut walk = self.walk(scratch, seed);
         let colour = self.trace_from::<true>(
             ray,
             Departure::ANYWHERE,
@@ -348,10 +396,23 @@ impl Scene {
         }
         walk.rays_left -= 1;
         let scratch = &mut *walk.scratch;
-        let Some(hit) = self
+        let hit = self
             .geometry
-            .closest_hit_from(ray, from, 0.0, f64::INFINITY, scratch)
-        else {
+            .closest_hit_from(ray, from, 0.0, f64::INFINITY, scratch);
+        if let Some((t, radiance)) = self
+            .lights
+            .any_visible()
+            .then(|| self.light_seen(ray, hit.as_ref().map_or(f64::INFINITY, |h| h.t)))
+            .flatten()
+        {
+            let light = intensity * radiance;
+            if medium.absorbs() {
+                let absorption = self.material_of(medium.absorbing).absorption;
+                return light * beer_lambert(absorption, t * ray.dir.length());
+            }
+            return light;
+        }
+        let Some(hit) = hit else {
             if medium.absorbs() {
                 // Through an absorbing medium to infinity: only channels it does not
                 // absorb get there.
@@ -381,6 +442,19 @@ impl Scene {
         } else {
             light
         }
+    }
+
+    /// The nearest visible light `ray` meets before `t_max` ([`Light::seen_at`]):
+    /// where, and its radiance.
+    #[inline]
+    fn light_seen(&self, ray: &Ray, t_max: f64) -> Option<(f64, Rgb)> {
+        let mut seen: Option<(f64, &Light)> = None;
+        for light in &self.lights {
+            if let Some(t) = light.seen_at(ray, seen.map_or(t_max, |(t, _)| t)) {
+                seen = Some((t, light));
+            }
+        }
+        seen.map(|(t, light)| (t, light.radiance()))
     }
 
     /// True if a ray of this intensity is not followed.
@@ -450,7 +524,10 @@ impl Scene {
         let medium_ior = medium.ior;
         let material = self.material(hit);
         let mesh_uv = self.mesh_uv(material, hit);
-        let mut colour = Rgb::ZERO;
+        let mut colour = match material.emission {
+            None => Rgb::ZERO,
+            Some(emission) => intensity * emission,
+        };
         // Smooth shading: a mesh's interpolated vertex normal, where it has them.
         let shading = self.geometry.shading_normal(hit);
         // A texture scales `matte` and `gloss` (see `Material`), so where they are zero
@@ -500,6 +577,10 @@ impl Scene {
             // Opaque matte: no secondary rays (and no cost for them).
             return colour;
         }
+        if material.roughness > 0.0 {
+            return colour
+                + self.rough_rays::<ORIGINAL>(ray, hit, shading, intensity, medium, depth, walk);
+        }
         let mut bounce = self.bounce_about(ray, hit, shading, medium_ior, mesh_uv);
         if shading != hit.normal && !bounce.keeps_sides(ray.dir, hit.normal) {
             // The shading normal tipped a ray through the surface: bend and mirror
@@ -536,6 +617,92 @@ impl Scene {
             depth + 1,
             walk,
         );
+        colour
+    }
+
+    /// The light a rough surface ([`Material::with_roughness`]) brings back by its
+    /// mirror and refracted rays, spread about microfacet normals drawn from the
+    /// visible GGX normals around the shading normal `shading`: `rough_samples` of
+    /// them where the camera sample first meets a rough surface, else one (see the
+    /// material's docs). Each branch gets its own seed for the rough surfaces below
+    /// it. Kept out of line, so that smooth shading stays as small as before.
+    #[inline(never)]
+    #[allow(clippy::too_many_arguments)]
+    fn rough_rays<const ORIGINAL: bool>(
+        &self,
+        ray: &Ray,
+        hit: &Hit,
+        shading: DVec3,
+        intensity: Rgb,
+        medium: Medium,
+        depth: u32,
+        walk: &mut Walk<'_>,
+    ) -> Rgb {
+        let material = self.material(hit);
+        let mesh_uv = self.mesh_uv(material, hit);
+        let alpha = material.roughness;
+        let n_rays = if walk.split {
+            1
+        } else {
+            material.rough_samples.max(1)
+        };
+        let d = ray.dir.normalize();
+        // The shading normal on the side the ray comes from, and a frame around it.
+        let facing = if d.dot(shading) < 0.0 {
+            shading
+        } else {
+            -shading
+        };
+        let (t1, t2) = facing.any_orthonormal_pair();
+        let view = DVec3::new(-d.dot(t1), -d.dot(t2), -d.dot(facing));
+        // Which side of the true surface the ray comes from.
+        let incoming = d.dot(hit.normal);
+        let (parent_seed, was_split) = (walk.seed, walk.split);
+        walk.split = true;
+        let pattern = pcg_hash(parent_seed ^ depth.wrapping_mul(0x9e37_79b9));
+        let share = 1.0 / f64::from(n_rays);
+        let mut colour = Rgb::ZERO;
+        for j in 0..n_rays {
+            let u = correlated_multi_jitter(j, n_rays, 1, pattern);
+            let m = ggx_visible_normal(view, alpha, u);
+            let m = (m.x * t1 + m.y * t2 + m.z * facing).normalize();
+            let bounce = self.bounce_about(ray, hit, m, medium.ior, mesh_uv);
+            walk.seed = pcg_hash(parent_seed.wrapping_add(j.wrapping_add(1)));
+            if let Some(refraction) = bounce.refracted {
+                let dir = refraction.ray.dir;
+                // On through the true surface, and below the shading one.
+                if dir.dot(hit.normal) * incoming > 0.0 {
+                    let g = smith_g1(-dir.dot(facing) / dir.length(), alpha);
+                    colour += self.trace_from::<ORIGINAL>(
+                        &refraction.ray,
+                        Departure::from_hit(hit, dir),
+                        (refraction.weight * g * share) * intensity,
+                        Medium {
+                            ior: refraction.ior,
+                            absorbing: refraction.absorbing,
+                        },
+                        depth + 1,
+                        walk,
+                    );
+                }
+            }
+            let dir = bounce.reflected.dir;
+            if dir.dot(hit.normal) * incoming < 0.0 {
+                let g = smith_g1(dir.dot(facing) / dir.length(), alpha);
+                colour += self.trace_from::<ORIGINAL>(
+                    &bounce.reflected,
+                    Departure::from_hit(hit, dir),
+                    bounce.reflected_weight * (g * share) * intensity,
+                    medium,
+                    depth + 1,
+                    walk,
+                );
+            }
+            if ORIGINAL && walk.tie {
+                break;
+            }
+        }
+        (walk.seed, walk.split) = (parent_seed, was_split);
         colour
     }
 
@@ -714,6 +881,7 @@ impl Scene {
                     radius,
                     colour,
                     samples,
+                    ..
                 } => {
                     if samples <= 1 || !(radius > 0.0) {
                         let w = self.point_irradiance(hit, centre, k, scratch);
@@ -736,9 +904,77 @@ impl Scene {
                         sum += colour * (4.0 / f64::from(samples) * w);
                     }
                 }
+                Light::Area {
+                    corner,
+                    edge_u,
+                    edge_v,
+                    colour,
+                    samples_u,
+                    samples_v,
+                    ..
+                } => {
+                    let w = self.area_terms(
+                        hit,
+                        k,
+                        corner,
+                        edge_u,
+                        edge_v,
+                        samples_u,
+                        samples_v,
+                        scratch,
+                        |_| 0.0,
+                    );
+                    if w.0 > 0.0 {
+                        sum += colour * w.0;
+                    }
+                }
             }
         }
         sum
+    }
+
+    /// What a parallelogram light (number `light`, with the fields of
+    /// [`Light::Area`]) gives `hit`: the matte weight `(1 / N) Σ cos θs cos θp / d²`
+    /// times each sample's shadow factor over its `N` sample points (the area form
+    /// of the irradiance integral, pbrt-v4 4.2, with the points as equal-area nodes
+    /// and the radiance of [`Light::radiance`]), and the same sum with `cos θp`
+    /// replaced by `highlight(to_light)` of each sample's unit direction. Samples
+    /// the panel does not shine towards cost no shadow ray, and nor does a point
+    /// behind the panel's plane.
+    #[allow(clippy::too_many_arguments)]
+    #[inline]
+    fn area_terms(
+        &self,
+        hit: &Hit,
+        light: usize,
+        corner: DVec3,
+        edge_u: DVec3,
+        edge_v: DVec3,
+        samples_u: u32,
+        samples_v: u32,
+        scratch: &mut Vec<Hit>,
+        highlight: impl Fn(DVec3) -> f64,
+    ) -> (f64, f64) {
+        let normal = edge_u.cross(edge_v).normalize_or_zero();
+        if !(normal.dot(hit.point - corner) > 0.0) {
+            return (0.0, 0.0);
+        }
+        let n = samples_u.max(1) * samples_v.max(1);
+        let (mut w, mut h) = (0.0, 0.0);
+        for i in 0..n {
+            let s = Light::area_sample(corner, edge_u, edge_v, i, samples_u, samples_v);
+            let to_point = hit.point - s;
+            let cos_s = normal.dot(to_point) / to_point.length();
+            if !(cos_s > 0.0) {
+                continue;
+            }
+            if let Some(t) = self.point_terms(hit, s, light, scratch) {
+                w += cos_s * t.irradiance;
+                h += cos_s * t.unblocked * highlight(t.to_light);
+            }
+        }
+        let scale = 1.0 / f64::from(n);
+        (w * scale, h * scale)
     }
 
     /// The matte light at `hit` ([`Scene::direct_light`]'s sum, the same bits) and
@@ -806,6 +1042,7 @@ impl Scene {
                     radius,
                     colour,
                     samples,
+                    ..
                 } => {
                     if samples <= 1 || !(radius > 0.0) {
                         if let Some(t) = self.point_terms(hit, centre, k, scratch) {
@@ -830,6 +1067,23 @@ impl Scene {
                     if w > 0.0 {
                         sum += colour * (4.0 / f64::from(samples) * w);
                         highlight += colour * (4.0 / f64::from(samples) * h);
+                    }
+                }
+                Light::Area {
+                    corner,
+                    edge_u,
+                    edge_v,
+                    colour,
+                    samples_u,
+                    samples_v,
+                    ..
+                } => {
+                    let (w, h) = self.area_terms(
+                        hit, k, corner, edge_u, edge_v, samples_u, samples_v, scratch, blinn,
+                    );
+                    if w > 0.0 {
+                        sum += colour * w;
+                        highlight += colour * h;
                     }
                 }
             }

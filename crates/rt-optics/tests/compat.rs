@@ -27,7 +27,8 @@ fn scene(solids: Vec<Solid>, materials: Vec<Material>) -> Scene {
         lights: vec![Light::Point {
             position: DVec3::new(1.0, 2.0, 0.0),
             colour: Rgb::ONE,
-        }],
+        }]
+        .into(),
         background: Rgb::new(0.1, 0.2, 0.3),
         camera: Camera::Zoom { zoom: 1.0 },
         options: TraceOptions::default(),

@@ -10,7 +10,7 @@ fn scene(solids: Vec<Solid>, materials: Vec<Material>, lights: Vec<Light>) -> Sc
     let mut scene = Scene {
         geometry: Aggregate::new(solids),
         materials,
-        lights,
+        lights: lights.into(),
         background: Rgb::ZERO,
         camera: Camera::Zoom { zoom: 1.0 },
         options: TraceOptions::default(),

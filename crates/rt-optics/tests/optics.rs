@@ -48,7 +48,7 @@ fn scene(solids: Vec<Solid>, materials: Vec<Material>, lights: Vec<Light>) -> Sc
     Scene {
         geometry: Aggregate::new(solids),
         materials,
-        lights,
+        lights: lights.into(),
         background: Rgb::ZERO,
         camera: Camera::Zoom { zoom: 1.0 },
         options: TraceOptions::default(),
@@ -735,6 +735,7 @@ fn sphere_light_casts_a_penumbra() {
         radius: 1.0,
         colour,
         samples: 128,
+        visible: false,
     };
     let point = Light::Point {
         position: centre,
@@ -753,12 +754,14 @@ fn sphere_light_casts_a_penumbra() {
             radius: 0.0,
             colour,
             samples: 64,
+            visible: false,
         },
         Light::Sphere {
             centre,
             radius: 1.0,
             colour,
             samples: 1,
+            visible: false,
         },
     ];
     let as_point = scene(vec![], vec![Material::DEFAULT], vec![point]);
@@ -841,6 +844,7 @@ fn showcase() -> Scene {
             radius: 1.5,
             colour: Rgb::splat(30.0),
             samples: 24,
+            visible: false,
         },
         Light::Directional {
             direction: DVec3::new(-0.3, -1.0, -0.2),

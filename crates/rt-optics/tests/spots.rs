@@ -10,7 +10,7 @@ fn scene(solids: Vec<Solid>, lights: Vec<Light>) -> Scene {
     let mut scene = Scene {
         geometry: Aggregate::new(solids),
         materials: vec![Material::matte(Rgb::ONE)],
-        lights,
+        lights: lights.into(),
         background: Rgb::ZERO,
         camera: Camera::Zoom { zoom: 1.0 },
         options: TraceOptions::default(),

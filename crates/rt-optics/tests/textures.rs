@@ -28,7 +28,7 @@ fn scene(solids: Vec<Solid>, materials: Vec<Material>, lights: Vec<Light>) -> Sc
     Scene {
         geometry: Aggregate::new(solids),
         materials,
-        lights,
+        lights: lights.into(),
         background: Rgb::ZERO,
         camera: Camera::Zoom { zoom: 1.0 },
         options: TraceOptions::default(),

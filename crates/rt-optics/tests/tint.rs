@@ -15,7 +15,7 @@ fn slab(material: Material, thickness: f64) -> Scene {
     Scene {
         geometry: Aggregate::new(vec![Solid::leaf(Shape::Cuboid(cuboid), 0)]),
         materials: vec![material],
-        lights: vec![],
+        lights: Default::default(),
         background: Rgb::ONE,
         camera: Camera::Zoom { zoom: 1.0 },
         options: TraceOptions {

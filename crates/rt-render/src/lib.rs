@@ -24,7 +24,8 @@
 //!     lights: vec![Light::Point {
 //!         position: DVec3::new(5.0, 5.0, 0.0),
 //!         colour: DVec3::ONE,
-//!     }],
+//!     }]
+//!     .into(),
 //!     background: DVec3::ZERO,
 //!     camera: Camera::Zoom { zoom: 1.0 },
 //!     options: TraceOptions::default(),

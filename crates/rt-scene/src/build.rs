@@ -264,7 +264,7 @@ pub(crate) fn build(file: &SceneFile, context: &Context<'_>) -> Result<LoadedSce
     let mut scene = Scene {
         geometry: Aggregate::new(solids),
         materials: builder.materials,
-        lights,
+        lights: lights.into(),
         background,
         camera,
         options,
@@ -741,6 +741,7 @@ fn light(def: &Spanned<LightDef>) -> Result<Light> {
                 radius,
                 colour,
                 samples,
+                visible: false,
             })
         }
         LightKind::Directional => {
