@@ -176,6 +176,11 @@ fn check_shadow_rays(file: &SceneFile, lights: &[Light]) -> Result<()> {
     for (light, def) in lights.iter().zip(&file.lights) {
         total += match light {
             Light::Sphere { samples, .. } => (*samples).max(1) as usize,
+            Light::Area {
+                samples_u,
+                samples_v,
+                ..
+            } => (*samples_u).max(1) as usize * (*samples_v).max(1) as usize,
             _ => 1,
         };
         if total > MAX_SHADOW_RAYS {
@@ -506,6 +511,24 @@ fn material(
     if let Some(e) = &def.shininess {
         m.shininess = closed_range(e, 1.0, MAX_SHININESS, "shininess")?;
     }
+    if let Some(e) = &def.emission {
+        m = m.with_emission(light_colour(e, "emission")?);
+    }
+    match (&def.roughness, &def.rough_samples) {
+        (Some(r), n) => {
+            let roughness = closed_range(r, 0.0, 1.0, "roughness")?;
+            let samples = int_in(n.as_ref(), 16, 1, MAX_ROUGH_SAMPLES, "rough samples")?;
+            m = m.with_roughness(roughness, samples);
+        }
+        (None, Some(n)) => {
+            return Err(BuildError::new(
+                n.span(),
+                "`rough-samples` without `roughness`",
+                "add `roughness`, the width of the rough mirror's spread (0 to 1)",
+            ));
+        }
+        (None, None) => {}
+    }
     let distance = match &def.tint_distance {
         Some(d) => positive(d, "tint distance")?,
         None => 1.0,
@@ -534,6 +557,10 @@ fn material(
     }
     Ok(m)
 }
+
+/// The most directions a rough surface may spread a ray over: each camera sample
+/// that meets one traces this many paths on.
+const MAX_ROUGH_SAMPLES: i64 = 256;
 
 /// The sharpest highlight a material may ask for: past it, `(n . h)^shininess` is a
 /// single point at any image size.
@@ -688,6 +715,13 @@ fn light(def: &Spanned<LightDef>) -> Result<Light> {
             "remove it, or change `kind`",
         ))
     };
+    let what = match kind {
+        LightKind::Point => "point",
+        LightKind::Sphere => "sphere",
+        LightKind::Spot => "spot",
+        LightKind::Area => "area",
+        LightKind::Directional => "directional",
+    };
     if !matches!(kind, LightKind::Spot) {
         for (key, span) in [
             ("point-at", l.point_at.as_ref().map(Spanned::span)),
@@ -695,17 +729,36 @@ fn light(def: &Spanned<LightDef>) -> Result<Light> {
             ("tightness", l.tightness.as_ref().map(Spanned::span)),
         ] {
             if let Some(span) = span {
-                let what = match kind {
-                    LightKind::Point => "point",
-                    LightKind::Sphere => "sphere",
-                    _ => "directional",
-                };
                 return not_for(key, span, what);
             }
         }
     }
+    if !matches!(kind, LightKind::Area) {
+        for (key, span) in [
+            ("edge-u", l.edge_u.as_ref().map(Spanned::span)),
+            ("edge-v", l.edge_v.as_ref().map(Spanned::span)),
+            ("grid", l.grid.as_ref().map(Spanned::span)),
+        ] {
+            if let Some(span) = span {
+                return not_for(key, span, what);
+            }
+        }
+    }
+    let visible = match &l.visible {
+        Some(v) if !matches!(kind, LightKind::Sphere | LightKind::Area) => {
+            return Err(BuildError::new(
+                v.span(),
+                format!("a {what} light has no surface to see: only sphere and area lights can be `visible`"),
+                "remove it, or change `kind`",
+            )
+            .with_help("to see a glowing solid, give its material `emission`"));
+        }
+        Some(v) => *v.get_ref(),
+        None => false,
+    };
     match kind {
         LightKind::Spot => spot_light(def, colour),
+        LightKind::Area => area_light(def, colour, visible),
         LightKind::Point | LightKind::Sphere => {
             let what = if matches!(kind, LightKind::Point) {
                 "point"
@@ -741,7 +794,7 @@ fn light(def: &Spanned<LightDef>) -> Result<Light> {
                 radius,
                 colour,
                 samples,
-                visible: false,
+                visible,
             })
         }
         LightKind::Directional => {
@@ -769,6 +822,78 @@ fn light(def: &Spanned<LightDef>) -> Result<Light> {
             Ok(Light::Directional { direction, colour })
         }
     }
+}
+
+/// Most sample points along one edge of an area light.
+const MAX_GRID: i64 = 64;
+
+/// A `kind = "area"` light: a parallelogram centred on `position` with edges
+/// `edge-u` and `edge-v`, shining to the side of `edge-u x edge-v`, sampled on a
+/// `grid` (default 4 x 4).
+fn area_light(def: &Spanned<LightDef>, colour: Rgb, visible: bool) -> Result<Light> {
+    let l = def.get_ref();
+    let needs = |key: &str| {
+        BuildError::new(
+            def.span(),
+            format!("an area light needs `{key}`"),
+            format!("`{key}` missing here"),
+        )
+    };
+    for (key, span) in [
+        ("direction", l.direction.as_ref().map(Spanned::span)),
+        ("radius", l.radius.as_ref().map(Spanned::span)),
+        ("samples", l.samples.as_ref().map(Spanned::span)),
+    ] {
+        if let Some(span) = span {
+            let help = if key == "samples" {
+                "an area light's samples are its `grid = [along edge-u, along edge-v]`"
+            } else {
+                "an area light shines to the side of `edge-u x edge-v`"
+            };
+            return Err(BuildError::new(
+                span,
+                format!("`{key}` is not used by an area light"),
+                "remove it, or change `kind`",
+            )
+            .with_help(help));
+        }
+    }
+    let position = vec3(l.position.as_ref().ok_or_else(|| needs("position"))?);
+    let u = l.edge_u.as_ref().ok_or_else(|| needs("edge-u"))?;
+    let v = l.edge_v.as_ref().ok_or_else(|| needs("edge-v"))?;
+    let (edge_u, edge_v) = (vec3(u), vec3(v));
+    let area = edge_u.cross(edge_v).length();
+    if !(area > 0.0) || !area.is_finite() {
+        return Err(BuildError::new(
+            v.span(),
+            "an area light's edges must span a parallelogram (these are zero or parallel)",
+            "expected an edge not parallel to `edge-u`",
+        ));
+    }
+    let (samples_u, samples_v) = match &l.grid {
+        Some(g) => {
+            let [nu, nv] = *g.get_ref();
+            if !(1..=MAX_GRID).contains(&nu) || !(1..=MAX_GRID).contains(&nv) {
+                return Err(BuildError::new(
+                    g.span(),
+                    format!("an area light's grid [{nu}, {nv}] is out of range"),
+                    format!("expected two whole numbers from 1 to {MAX_GRID}"),
+                ));
+            }
+            // In 1..=64.
+            (nu as u32, nv as u32)
+        }
+        None => (4, 4),
+    };
+    Ok(Light::Area {
+        corner: position - 0.5 * (edge_u + edge_v),
+        edge_u,
+        edge_v,
+        colour,
+        samples_u,
+        samples_v,
+        visible,
+    })
 }
 
 /// A `kind = "spot"` light: `position`, the axis by `point-at` or `direction`, the

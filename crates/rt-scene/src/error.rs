@@ -322,7 +322,7 @@ impl SceneError {
 /// Names other renderers give keys of rt's (POV-Ray's camera `location`, `look_at`
 /// and `angle`, pbrt's `LookAt` from and to, Blender's lamps, the ACES tone curve),
 /// and rt's key or value for each.
-const FOREIGN_KEYS: [(&str, &str); 9] = [
+const FOREIGN_KEYS: [(&str, &str); 11] = [
     ("location", "eye"),
     ("look_at", "target"),
     ("look-at", "target"),
@@ -332,6 +332,8 @@ const FOREIGN_KEYS: [(&str, &str); 9] = [
     ("to", "target"),
     ("lamps", "lights"),
     ("aces", "filmic"),
+    ("area_light", "area"),
+    ("looks_like", "visible"),
 ];
 
 /// The words between backticks in `text`, in order.

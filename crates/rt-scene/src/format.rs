@@ -132,6 +132,12 @@ pub(crate) struct MaterialDef {
     pub specular: Option<Spanned<Colour>>,
     /// The highlight's exponent.
     pub shininess: Option<Spanned<f64>>,
+    /// Radiance the surface gives off by itself (seen, not sampled as a light).
+    pub emission: Option<Spanned<Colour>>,
+    /// The GGX width of rough mirror and refraction (0: smooth).
+    pub roughness: Option<Spanned<f64>>,
+    /// How many directions a rough surface spreads its rays over.
+    pub rough_samples: Option<Spanned<i64>>,
     /// Coloured glass: the colour white light keeps after `tint-distance` inside.
     pub tint: Option<Spanned<Colour>>,
     /// The distance at which the interior leaves `tint`.
@@ -192,6 +198,13 @@ pub(crate) struct LightDef {
     pub falloff: Option<Spanned<f64>>,
     /// Spot lights: the exponent of the cosine across the cone.
     pub tightness: Option<Spanned<f64>>,
+    /// Sphere and area lights: whether rays see them.
+    pub visible: Option<Spanned<bool>>,
+    /// Area lights: the parallelogram's edges, centred on `position`.
+    pub edge_u: Option<Spanned<Vec3>>,
+    pub edge_v: Option<Spanned<Vec3>>,
+    /// Area lights: sample points along `edge-u` and `edge-v`.
+    pub grid: Option<Spanned<[i64; 2]>>,
 }
 
 /// The kind of a light.
@@ -202,6 +215,7 @@ pub(crate) enum LightKind {
     Directional,
     Sphere,
     Spot,
+    Area,
 }
 
 /// A solid: exactly one shape key (a primitive, a set operation on named solids, or
