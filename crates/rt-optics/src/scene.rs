@@ -38,6 +38,22 @@
 //! The three are summed in that order. Camera rays start in the ambient medium
 //! ([`TraceOptions::ambient_ior`]), as in the original.
 //!
+//! Beyond the original (none of them on unless a scene asks):
+//!
+//! - **Emission** ([`Material::emission`]) is added first: `intensity * emission`.
+//! - **Visible lights** ([`Light::seen_at`]): a ray that meets a visible sphere or
+//!   area light before its closest solid brings back `intensity * radiance`
+//!   ([`Light::radiance`]) and goes no further. Only scenes with a visible light
+//!   look ([`Lights::any_visible`]).
+//! - **Highlights** ([`Material::with_highlight`]) join the matte term, from the
+//!   same shadow rays.
+//! - **Rough surfaces** ([`Material::with_roughness`]) replace the mirror and
+//!   refracted rays by rays about microfacet normals, split at the first rough
+//!   surface of a camera sample; their patterns are seeded by the sample
+//!   ([`Scene::trace_seeded`]).
+//! - **Absorbing media** ([`Material::with_tint`]) dim what a ray brings back by
+//!   the distance it travelled inside.
+//!
 //! [`Scene::trace_original`] is the same recursion by the original's own rules where
 //! they differ (its depth count, dim rays, every matte term, ties): see
 //! [`crate::Compat::Original`].
