@@ -20,7 +20,7 @@
 //! # Ok::<(), rt_optics::BuildError>(())
 //! ```
 
-use crate::{Camera, Light, Material, Rgb, Scene, TraceOptions};
+use crate::{Camera, Environment, Light, Material, Rgb, Scene, TraceOptions};
 use rt_geom::{Aggregate, Shape, Solid, SurfaceTag, Transform};
 use std::collections::HashMap;
 
@@ -68,6 +68,8 @@ pub struct SceneBuilder {
     objects: Vec<Solid>,
     lights: Vec<Light>,
     background: Rgb,
+    environment: Option<Environment>,
+    sky_light_samples: u32,
     camera: Camera,
     options: TraceOptions,
 }
@@ -89,6 +91,8 @@ impl SceneBuilder {
             objects: Vec::new(),
             lights: Vec::new(),
             background: Rgb::ZERO,
+            environment: None,
+            sky_light_samples: 0,
             camera: Camera::Zoom { zoom: 1.0 },
             options: TraceOptions::default(),
         }
@@ -238,6 +242,17 @@ impl SceneBuilder {
         self
     }
 
+    /// Sets the sky that rays meeting nothing see, in place of the background
+    /// ([`Scene::environment`]); with `light_samples > 0` it also lights matte
+    /// surfaces through that many directions, added after the other lights when the
+    /// scene is built ([`Environment::lights`]: about `light_samples / 2` shadow rays
+    /// per matte hit).
+    pub fn environment(&mut self, sky: Environment, light_samples: u32) -> &mut Self {
+        self.environment = Some(sky);
+        self.sky_light_samples = light_samples;
+        self
+    }
+
     /// Sets the recursion limits and media.
     pub fn options(&mut self, options: TraceOptions) -> &mut Self {
         self.options = options;
@@ -246,12 +261,16 @@ impl SceneBuilder {
 
     /// The scene, with its objects in the order they were placed and its shadow
     /// culling prepared ([`Scene::prepare_shadows`]).
-    pub fn build(self) -> Scene {
+    pub fn build(mut self) -> Scene {
+        if let Some(sky) = &self.environment {
+            self.lights.extend(sky.lights(self.sky_light_samples));
+        }
         let mut scene = Scene {
             geometry: Aggregate::new(self.objects),
             materials: self.materials,
             lights: self.lights,
             background: self.background,
+            environment: self.environment,
             camera: self.camera,
             options: self.options,
         };

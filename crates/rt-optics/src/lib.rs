@@ -32,6 +32,7 @@
 pub mod builder;
 pub mod camera;
 pub mod compat;
+pub mod environment;
 pub mod film;
 pub mod light;
 pub mod material;
@@ -45,6 +46,7 @@ pub mod tonemap;
 pub use builder::{BuildError, SceneBuilder};
 pub use camera::{Camera, LookAt, ThinLens};
 pub use compat::{Compat, TIE_TOLERANCE};
+pub use environment::Environment;
 pub use film::{Film, Tile};
 pub use light::Light;
 pub use material::{Material, named_ior};

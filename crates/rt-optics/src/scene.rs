@@ -13,7 +13,8 @@
 //! original tests both after finding the hit, so a dim ray that misses still brings
 //! its sliver of background; the difference is below `min_intensity * background`,
 //! and the search is saved.) Otherwise it finds its closest hit; a miss sees
-//! `intensity * background`. At a hit on a surface of material `m`, with
+//! `intensity * background`, or `intensity` times the [`Environment`]'s radiance
+//! along the ray where the scene has one ([`Scene::escaped`]). At a hit on a surface of material `m`, with
 //! transparency `T = 1 - opacity` and Fresnel reflectance `R`:
 //!
 //! - **Matte**: `opacity * matte * intensity * E`, where `E` is
@@ -70,7 +71,7 @@
 //! it leaves into whatever contains the point past its exit, or the ambient medium.
 
 use crate::compat::TIE_TOLERANCE;
-use crate::{Camera, Light, Material, Rgb, Surface};
+use crate::{Camera, Environment, Light, Material, Rgb, Surface};
 use rt_geom::{Aggregate, Departure, Hit, SurfaceTag, offset_ray_origin};
 use rt_math::{DVec2, DVec3, Ray};
 
@@ -147,8 +148,12 @@ pub struct Scene {
     pub materials: Vec<Material>,
     /// The lights.
     pub lights: Vec<Light>,
-    /// What a ray that hits nothing sees (times its intensity).
+    /// What a ray that hits nothing sees (times its intensity), where there is no
+    /// `environment`.
     pub background: Rgb,
+    /// The sky a ray that hits nothing sees, by its direction, in place of
+    /// `background` ([`Scene::escaped`]).
+    pub environment: Option<Environment>,
     /// How film positions become rays.
     pub camera: Camera,
     /// Recursion limits and media.
@@ -356,9 +361,9 @@ impl Scene {
                 // Through an absorbing medium to infinity: only channels it does not
                 // absorb get there.
                 let absorption = self.material_of(medium.absorbing).absorption;
-                return intensity * self.background * beer_lambert(absorption, f64::INFINITY);
+                return intensity * self.escaped(ray.dir) * beer_lambert(absorption, f64::INFINITY);
             }
-            return intensity * self.background;
+            return intensity * self.escaped(ray.dir);
         };
         if ORIGINAL {
             if self

@@ -29,6 +29,7 @@ fn scene(solids: Vec<Solid>, materials: Vec<Material>) -> Scene {
             colour: Rgb::ONE,
         }],
         background: Rgb::new(0.1, 0.2, 0.3),
+        environment: None,
         camera: Camera::Zoom { zoom: 1.0 },
         options: TraceOptions::default(),
     }
@@ -144,6 +145,7 @@ fn the_sample_peak_is_the_largest_sample_before_averaging() {
     // samples, the peak is the brightest of them.
     let scene = Scene {
         background: Rgb::ZERO,
+        environment: None,
         ..scene(
             vec![Solid::leaf(
                 Shape::Sphere(Sphere::new(DVec3::new(0.0, 0.0, -10.0), 2.0)),

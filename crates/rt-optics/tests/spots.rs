@@ -12,6 +12,7 @@ fn scene(solids: Vec<Solid>, lights: Vec<Light>) -> Scene {
         materials: vec![Material::matte(Rgb::ONE)],
         lights,
         background: Rgb::ZERO,
+        environment: None,
         camera: Camera::Zoom { zoom: 1.0 },
         options: TraceOptions::default(),
     };

@@ -30,6 +30,7 @@ fn scene(solids: Vec<Solid>, materials: Vec<Material>, lights: Vec<Light>) -> Sc
         materials,
         lights,
         background: Rgb::ZERO,
+        environment: None,
         camera: Camera::Zoom { zoom: 1.0 },
         options: TraceOptions::default(),
     }

@@ -17,6 +17,7 @@ fn slab(material: Material, thickness: f64) -> Scene {
         materials: vec![material],
         lights: vec![],
         background: Rgb::ONE,
+        environment: None,
         camera: Camera::Zoom { zoom: 1.0 },
         options: TraceOptions {
             ambient_ior: 1.0,

@@ -26,6 +26,7 @@
 //!         colour: DVec3::ONE,
 //!     }],
 //!     background: DVec3::ZERO,
+//!     environment: None,
 //!     camera: Camera::Zoom { zoom: 1.0 },
 //!     options: TraceOptions::default(),
 //! };

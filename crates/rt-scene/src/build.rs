@@ -7,7 +7,7 @@ use crate::format::{
     MeshDef, NodeDef, PolyhedronDef, RenderDef, SceneFile, ShadowDef, StepDef, TextureDef,
     TextureKind, ToneMapDef, Vec3,
 };
-use crate::texels::{ImageError, Images};
+use crate::texels::{Encoding, ImageError, Images};
 use crate::text::{NAME_CHARS, shown};
 use crate::{ImportOptions, LoadedScene, MaterialTags, SceneError, load_mesh};
 use rt_geom::mesh::polyhedra;
@@ -103,6 +103,8 @@ impl BuildError {
 }
 
 type Result<T> = std::result::Result<T, BuildError>;
+
+mod sky;
 
 /// The file format version this build reads.
 const VERSION: i64 = 1;
@@ -247,8 +249,16 @@ pub(crate) fn build(file: &SceneFile, context: &Context<'_>) -> Result<LoadedSce
     crate::graph::check(file, limits)?;
     let mut builder = Builder::new(file, context, limits)?;
     check_animation_work(file, context.frame)?;
-    let lights = file.lights.iter().map(light).collect::<Result<Vec<_>>>()?;
+    let mut lights = file.lights.iter().map(light).collect::<Result<Vec<_>>>()?;
     check_shadow_rays(file, &lights)?;
+    let environment = match &file.sky {
+        Some(def) => {
+            let (sky, sky_lights) = sky::sky(def, file.render.as_ref(), &lights, context.bases)?;
+            lights.extend(sky_lights);
+            Some(sky)
+        }
+        None => None,
+    };
     // Every named solid is checked, whether or not an object uses it, so a mistake
     // never waits for the day the solid is first referenced.
     for (name, def) in &file.solids {
@@ -266,6 +276,7 @@ pub(crate) fn build(file: &SceneFile, context: &Context<'_>) -> Result<LoadedSce
         materials: builder.materials,
         lights,
         background,
+        environment,
         camera,
         options,
     };
@@ -649,11 +660,22 @@ fn texture(
     }
 }
 
-/// An sRGB PNG or JPEG file as linear texels (the sRGB curve undone, IEC 61966-2-1),
-/// decoded once however many materials name it.
+/// An image file as linear texels (an 8- or 16-bit one's sRGB curve undone, IEC
+/// 61966-2-1; an EXR as it is), decoded once however many materials name it.
 fn load_texels(images: &mut Images, path: &Path, span: Range<usize>) -> Result<Texels> {
+    load_texels_as(images, path, span, None)
+}
+
+/// An image file as linear texels, read as `encoding` says, or by its kind: sRGB for
+/// 8- and 16-bit images, linear for floating-point ones (EXR).
+fn load_texels_as(
+    images: &mut Images,
+    path: &Path,
+    span: Range<usize>,
+    encoding: Option<Encoding>,
+) -> Result<Texels> {
     images
-        .get(path, &path.display().to_string())
+        .get_as(path, &path.display().to_string(), encoding)
         .map_err(|e| match e {
             ImageError::Io(message) => {
                 let mut err = BuildError::new(span, message, "this image file");

@@ -320,9 +320,10 @@ impl SceneError {
 }
 
 /// Names other renderers give keys of rt's (POV-Ray's camera `location`, `look_at`
-/// and `angle`, pbrt's `LookAt` from and to, Blender's lamps, the ACES tone curve),
-/// and rt's key or value for each.
-const FOREIGN_KEYS: [(&str, &str); 9] = [
+/// and `angle`, pbrt's `LookAt` from and to, Blender's lamps, the ACES tone curve,
+/// POV-Ray's `sky_sphere`, the environment maps of pbrt and Blender), and rt's key
+/// or value for each.
+const FOREIGN_KEYS: [(&str, &str); 14] = [
     ("location", "eye"),
     ("look_at", "target"),
     ("look-at", "target"),
@@ -332,6 +333,11 @@ const FOREIGN_KEYS: [(&str, &str); 9] = [
     ("to", "target"),
     ("lamps", "lights"),
     ("aces", "filmic"),
+    ("sky_sphere", "sky"),
+    ("sky-sphere", "sky"),
+    ("skysphere", "sky"),
+    ("environment", "sky"),
+    ("envmap", "sky"),
 ];
 
 /// The words between backticks in `text`, in order.

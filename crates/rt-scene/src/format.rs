@@ -22,6 +22,7 @@ pub(crate) struct SceneFile {
     pub image: Option<ImageDef>,
     pub camera: Option<Spanned<CameraDef>>,
     pub render: Option<RenderDef>,
+    pub sky: Option<Spanned<SkyDef>>,
     pub animation: Option<AnimationDef>,
     pub limits: Option<LimitsDef>,
     #[serde(default)]
@@ -107,6 +108,47 @@ pub(crate) struct RenderDef {
     pub max_rays: Option<Spanned<i64>>,
     pub ambient_ior: Option<Spanned<Ior>>,
     pub shadows: Option<ShadowDef>,
+}
+
+/// `[sky]`: what rays that meet nothing see (a constant, a gradient or an
+/// equirectangular image), and whether it lights matte surfaces.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "kebab-case")]
+pub(crate) struct SkyDef {
+    /// A constant sky.
+    pub color: Option<Spanned<Colour>>,
+    /// A vertical gradient.
+    pub gradient: Option<Spanned<GradientDef>>,
+    /// An equirectangular image file, relative to the scene file.
+    pub image: Option<Spanned<String>>,
+    /// Image: how its values relate to light (default: by the file's kind).
+    pub encoding: Option<Spanned<EncodingDef>>,
+    /// Image: degrees about the up axis.
+    pub rotate: Option<Spanned<f64>>,
+    /// The zenith's direction (default `+y`).
+    pub up: Option<Spanned<Vec3>>,
+    /// A factor on the sky's radiance.
+    pub strength: Option<Spanned<f64>>,
+    /// How many directions the sky lights matte surfaces through (0: none).
+    pub light_samples: Option<Spanned<i64>>,
+}
+
+/// `[sky] gradient = { zenith, horizon, nadir }`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "kebab-case")]
+pub(crate) struct GradientDef {
+    pub zenith: Spanned<Colour>,
+    pub horizon: Spanned<Colour>,
+    /// Default: the horizon's colour.
+    pub nadir: Option<Spanned<Colour>>,
+}
+
+/// `[sky] encoding`: how an image's values relate to light.
+#[derive(Clone, Copy, Debug, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub(crate) enum EncodingDef {
+    Srgb,
+    Linear,
 }
 
 /// The shadow rule by name.

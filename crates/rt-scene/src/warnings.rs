@@ -50,7 +50,7 @@ impl fmt::Display for Warning {
 
 /// The warnings about the built scene `scene` of the file `name`.
 pub(crate) fn of_scene(scene: &Scene, name: &str) -> Vec<Warning> {
-    if scene.background != DVec3::ZERO {
+    if scene.background != DVec3::ZERO || scene.environment.is_some() {
         return Vec::new();
     }
     if scene.lights.is_empty() {
