@@ -26,9 +26,10 @@
 //! of colour `(4 / K) L(ω_i)` travelling along `-ω_i`, so it is shadowed like any
 //! directional light: every matte hit sends one shadow ray per direction above its
 //! horizon (about `K / 2`). For a surface facing up the sum over the Fibonacci rows
-//! is the midpoint rule in `cos θ` and exact for a uniform sky (for even `K`); for
-//! other normals the error of a uniform sky is about 1% at `K = 64` and 0.1% at `K =
-//! 256` (`tests/environment.rs`). The sky is sampled at the `K` points, not averaged
+//! is the midpoint rule in `cos θ`, exact for a uniform sky (for even `K`); for any
+//! other normal the error under a uniform sky is at most 1.6% at `K = 64`, 0.25% at
+//! `K = 256` and 0.05% at `K = 1024` (the worst of 2,000 normals,
+//! `tests/environment.rs`). The sky is sampled at the `K` points, not averaged
 //! around them, so a small bright patch of an image (a sun) is caught or missed by
 //! the points that happen to fall on it.
 
@@ -177,14 +178,16 @@ impl Environment {
                 horizon,
                 nadir,
             } => {
+                // Written as a blend of the two ends, so that each end is exact.
                 let s = dir.dot(*up) / dir.length();
-                if s >= 0.0 {
-                    *horizon + s.min(1.0) * (*zenith - *horizon)
+                let (end, t) = if s >= 0.0 {
+                    (*zenith, s.min(1.0))
                 } else if s < 0.0 {
-                    *horizon + (-s).min(1.0) * (*nadir - *horizon)
+                    (*nadir, (-s).min(1.0))
                 } else {
-                    *horizon
-                }
+                    return *horizon;
+                };
+                (1.0 - t) * *horizon + t * end
             }
             Environment::Image {
                 texels,
