@@ -1,5 +1,5 @@
-//! Optics for the rt ray tracer: materials, lights, cameras, the Whitted lighting
-//! recursion and the film it writes to. No IO: the film is handed to the caller, who
+//! Optics for the rt ray tracer: materials, lights, cameras, the sky
+//! ([`Environment`]), the Whitted lighting recursion and the film it writes to. No IO: the film is handed to the caller, who
 //! encodes and stores it.
 //!
 //! Colours are linear RGB in `f64` ([`Rgb`]) while shading; the [`Film`] stores `f32`.

@@ -80,11 +80,7 @@ fn a_gradient_gives_its_colours_at_the_zenith_horizon_and_nadir() {
     }
     // Linear in the sine of the elevation: 30 degrees up is halfway.
     let up30 = DVec3::new(30f64.to_radians().cos(), 30f64.to_radians().sin(), 0.0);
-    assert!(close(
-        sky.radiance(up30),
-        0.5 * (zenith + horizon),
-        1e-15
-    ));
+    assert!(close(sky.radiance(up30), 0.5 * (zenith + horizon), 1e-15));
     let down30 = DVec3::new(up30.x, -up30.y, 0.0);
     assert!(close(sky.radiance(down30), 0.5 * (nadir + horizon), 1e-15));
     // A tilted up axis carries the zenith with it.
@@ -116,10 +112,18 @@ fn an_image_sky_shows_each_texel_where_its_centre_maps() {
         Rgb::new(3.5, 1.5, 1.0),
         1e-12
     ));
-    assert!(close(sky.radiance(DVec3::X), Rgb::new(5.5, 1.5, 1.0), 1e-12));
+    assert!(close(
+        sky.radiance(DVec3::X),
+        Rgb::new(5.5, 1.5, 1.0),
+        1e-12
+    ));
     // Longitude wraps: straight behind (+z) is the blend of the first and last
     // columns; the poles are the top and bottom rows.
-    assert!(close(sky.radiance(DVec3::Z), Rgb::new(3.5, 1.5, 1.0), 1e-12));
+    assert!(close(
+        sky.radiance(DVec3::Z),
+        Rgb::new(3.5, 1.5, 1.0),
+        1e-12
+    ));
     assert_eq!(sky.radiance(DVec3::Y).y, 0.0);
     assert_eq!(sky.radiance(DVec3::NEG_Y).y, 3.0);
     // Strength multiplies.
@@ -156,7 +160,11 @@ fn rotation_turns_the_image_about_its_up_axis_and_up_tilts_it() {
     // frame's -z) turns to +y by the shortest turn from +y to +z.
     let tilted = Environment::image(numbered(w, h), DVec3::Z, 0.0, 1.0);
     assert!(close(tilted.up(), DVec3::Z, 1e-15));
-    assert!(close(tilted.radiance(DVec3::Z), plain.radiance(DVec3::Y), 1e-12));
+    assert!(close(
+        tilted.radiance(DVec3::Z),
+        plain.radiance(DVec3::Y),
+        1e-12
+    ));
     assert!(close(
         tilted.radiance(DVec3::Y),
         plain.radiance(DVec3::NEG_Z),
@@ -278,7 +286,10 @@ fn a_white_floor_under_a_uniform_sky_shows_the_sky() {
                     _ => 0.0,
                 })
                 .sum();
-            assert!((sum - 1.0).abs() < tol, "{samples} samples, normal {n}: {sum}");
+            assert!(
+                (sum - 1.0).abs() < tol,
+                "{samples} samples, normal {n}: {sum}"
+            );
         }
     }
 }

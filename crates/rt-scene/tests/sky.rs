@@ -92,7 +92,10 @@ fn a_png_sky_is_srgb_unless_told_linear_and_turns_by_rotate() {
         .expect("writes the image");
     let srgb = load(dir.path(), "[sky]\nimage = \"halves.png\"\n").expect("loads");
     // +x is u = 3/4, the middle of the right half; -x the left half.
-    assert_eq!(sky(&srgb).radiance(DVec3::X), Rgb::splat(srgb_to_linear(192)));
+    assert_eq!(
+        sky(&srgb).radiance(DVec3::X),
+        Rgb::splat(srgb_to_linear(192))
+    );
     assert_eq!(
         sky(&srgb).radiance(DVec3::NEG_X),
         Rgb::splat(srgb_to_linear(64))
@@ -134,7 +137,10 @@ fn an_exr_sky_is_linear_and_keeps_values_above_one() {
     )
     .expect("loads");
     let r = sky(&srgb).radiance(DVec3::Y).x;
-    assert!((r - ((2.5 + 0.055) / 1.055f64).powf(2.4)).abs() < 1e-5, "{r}");
+    assert!(
+        (r - ((2.5 + 0.055) / 1.055f64).powf(2.4)).abs() < 1e-5,
+        "{r}"
+    );
 }
 
 /// `err`'s one-line form with `dir` (the temporary folder) written `DIR`.
