@@ -2,7 +2,7 @@
 //! vertical gradient, or an equirectangular (latitude-longitude) image, turned to any
 //! orientation; optionally it lights matte surfaces through a fixed set of directions
 //! ([`Environment::lights`]). Only the description and its lookup live here; the
-//! recursion asks [`Scene::escaped`] for a ray that meets nothing. No IO: an image
+//! recursion asks [`Scene::escaped`] what a ray that meets nothing sees. No IO: an image
 //! arrives decoded, as linear texels.
 //!
 //! A scene without an environment sees its constant `background`, exactly as before.

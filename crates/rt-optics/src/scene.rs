@@ -14,8 +14,8 @@
 //! its sliver of background; the difference is below `min_intensity * background`,
 //! and the search is saved.) Otherwise it finds its closest hit; a miss sees
 //! `intensity * background`, or `intensity` times the [`Environment`]'s radiance
-//! along the ray where the scene has one ([`Scene::escaped`]). At a hit on a surface of material `m`, with
-//! transparency `T = 1 - opacity` and Fresnel reflectance `R`:
+//! along the ray where the scene has one ([`Scene::escaped`]). At a hit on a surface
+//! of material `m`, with transparency `T = 1 - opacity` and Fresnel reflectance `R`:
 //!
 //! - **Matte**: `opacity * matte * intensity * E`, where `E` is
 //!   [`Scene::direct_light`] and `matte` is the material's matte colour at the hit
