@@ -1,5 +1,5 @@
-//! Optics for the rt ray tracer: materials, lights, cameras, the Whitted lighting
-//! recursion and the film it writes to. No IO: the film is handed to the caller, who
+//! Optics for the rt ray tracer: materials, lights, cameras, the sky
+//! ([`Environment`]), the Whitted lighting recursion and the film it writes to. No IO: the film is handed to the caller, who
 //! encodes and stores it.
 //!
 //! Colours are linear RGB in `f64` ([`Rgb`]) while shading; the [`Film`] stores `f32`.
@@ -32,6 +32,7 @@
 pub mod builder;
 pub mod camera;
 pub mod compat;
+pub mod environment;
 pub mod film;
 pub mod light;
 pub mod material;
@@ -46,6 +47,7 @@ pub mod tonemap;
 pub use builder::{BuildError, SceneBuilder};
 pub use camera::{Camera, LookAt, ThinLens};
 pub use compat::{Compat, TIE_TOLERANCE};
+pub use environment::Environment;
 pub use film::{Film, Tile};
 pub use light::{Light, Lights};
 pub use material::{Material, named_ior};

@@ -13,8 +13,9 @@
 //! original tests both after finding the hit, so a dim ray that misses still brings
 //! its sliver of background; the difference is below `min_intensity * background`,
 //! and the search is saved.) Otherwise it finds its closest hit; a miss sees
-//! `intensity * background`. At a hit on a surface of material `m`, with
-//! transparency `T = 1 - opacity` and Fresnel reflectance `R`:
+//! `intensity * background`, or `intensity` times the [`Environment`]'s radiance
+//! along the ray where the scene has one ([`Scene::escaped`]). At a hit on a surface
+//! of material `m`, with transparency `T = 1 - opacity` and Fresnel reflectance `R`:
 //!
 //! - **Matte**: `opacity * matte * intensity * E`, where `E` is
 //!   [`Scene::direct_light`] and `matte` is the material's matte colour at the hit
@@ -88,7 +89,7 @@
 use crate::compat::TIE_TOLERANCE;
 use crate::microfacet::{ggx_visible_normal, smith_g1};
 use crate::sampling::{correlated_multi_jitter, pcg_hash};
-use crate::{Camera, Light, Lights, Material, Rgb, Surface};
+use crate::{Camera, Environment, Light, Lights, Material, Rgb, Surface};
 use rt_geom::{Aggregate, Departure, Hit, SurfaceTag, offset_ray_origin};
 use rt_math::{DVec2, DVec3, Ray};
 
@@ -171,8 +172,12 @@ pub struct Scene {
     pub materials: Vec<Material>,
     /// The lights.
     pub lights: Lights,
-    /// What a ray that hits nothing sees (times its intensity).
+    /// What a ray that hits nothing sees (times its intensity), where there is no
+    /// `environment`.
     pub background: Rgb,
+    /// The sky a ray that hits nothing sees, by its direction, in place of
+    /// `background` ([`Scene::escaped`]).
+    pub environment: Option<Environment>,
     /// How film positions become rays.
     pub camera: Camera,
     /// Recursion limits and media.
@@ -433,9 +438,9 @@ impl Scene {
                 // Through an absorbing medium to infinity: only channels it does not
                 // absorb get there.
                 let absorption = self.material_of(medium.absorbing).absorption;
-                return intensity * self.background * beer_lambert(absorption, f64::INFINITY);
+                return intensity * self.escaped(ray.dir) * beer_lambert(absorption, f64::INFINITY);
             }
-            return intensity * self.background;
+            return intensity * self.escaped(ray.dir);
         };
         if ORIGINAL {
             if self

@@ -16,6 +16,7 @@ fn scene(solids: Vec<Solid>, materials: Vec<Material>, lights: Vec<Light>) -> Sc
         background: Rgb::ZERO,
         camera: Camera::Zoom { zoom: 1.0 },
         options: TraceOptions::default(),
+        environment: None,
     };
     scene.prepare_shadows();
     scene

@@ -14,6 +14,7 @@ fn scene(solids: Vec<Solid>, materials: Vec<Material>, background: Rgb) -> Scene
         background,
         camera: Camera::Zoom { zoom: 1.0 },
         options: TraceOptions::default(),
+        environment: None,
     };
     scene.prepare_shadows();
     scene

@@ -27,6 +27,7 @@
 //!     }]
 //!     .into(),
 //!     background: DVec3::ZERO,
+//!     environment: None,
 //!     camera: Camera::Zoom { zoom: 1.0 },
 //!     options: TraceOptions::default(),
 //! };
