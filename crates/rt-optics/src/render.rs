@@ -15,9 +15,26 @@
 //! sees is not, as with every adaptive sampler of this kind (POV-Ray's method 1).
 //! The decision depends only on the coordinates, so tiles and threads cannot change
 //! it: a tile traces the probes of the pixels around it too.
+//!
+//! # Motion blur
+//!
+//! A renderer given time slices ([`Renderer::with_motion`]: the scene built at `S`
+//! fixed instants of the shutter, geometry only; the camera, lights, materials and
+//! background are the main scene's) traces each camera sample in one of them: sample
+//! `k = j aa + i` of pixel `(x, y)` in slice [`time_slice`]`(x, y, k, aa, S)`, a
+//! stratified pattern shuffled per pixel, so that the `aa²` samples of a pixel spread
+//! over the slices as evenly as they can and a pixel's colour is the fraction of the
+//! shutter each surface covers it (Cook, Porter, Carpenter, "Distributed Ray
+//! Tracing", SIGGRAPH 1984, with time sampled at `S` fixed instants rather than
+//! continuously: the smear is `S` superimposed images, smooth when `S` and `aa²` are
+//! large enough). Everything a sample does (adaptive probes, the passes, the
+//! original's tie repair, which traces each neighbour in its own slice) happens in
+//! its slice, chosen from its coordinates alone, so tiles and threads still cannot
+//! change a bit. Without slices the only cost is one test of an empty slice per
+//! sample.
 
 use crate::passes::PassSum;
-use crate::sampling::lens_sample;
+use crate::sampling::{lens_sample, time_slice};
 use crate::{Compat, Film, PassPixel, Rgb, Scene, Tile};
 use rt_geom::Hit;
 use rt_math::Ray;
@@ -69,12 +86,52 @@ impl ImageSettings {
 pub struct Renderer<'a> {
     scene: &'a Scene,
     image: ImageSettings,
+    /// Motion blur: the scene's geometry at each instant of the shutter; empty
+    /// without motion blur.
+    motion: &'a [Scene],
 }
 
 impl<'a> Renderer<'a> {
     /// A renderer of `scene` at `image`'s size.
     pub fn new(scene: &'a Scene, image: ImageSettings) -> Self {
-        Self { scene, image }
+        Self {
+            scene,
+            image,
+            motion: &[],
+        }
+    }
+
+    /// The same renderer with motion blur: `slices` are the scene at instants of
+    /// the shutter, in time order, and each camera sample is traced in the one
+    /// [`time_slice`] picks for it (see the module docs). Only their geometry and
+    /// shadow preparation matter (and materials must be indexed by the same tags):
+    /// the camera that makes the rays is the main scene's, and so is the passes'
+    /// background. An empty `slices` renders without motion blur.
+    pub fn with_motion(self, slices: &'a [Scene]) -> Self {
+        Self {
+            motion: slices,
+            ..self
+        }
+    }
+
+    /// The scene that sub-pixel sample `sample` of pixel `(x, y)` is traced in: the
+    /// scene itself, or with motion blur its time slice.
+    #[inline]
+    fn scene_at(&self, x: u32, y: u32, sample: u32) -> &'a Scene {
+        if self.motion.is_empty() {
+            self.scene
+        } else {
+            self.slice_at(x, y, sample)
+        }
+    }
+
+    /// The time slice of sub-pixel sample `sample` of pixel `(x, y)` (with motion
+    /// blur only: `self.motion` is not empty).
+    #[inline(never)]
+    fn slice_at(&self, x: u32, y: u32, sample: u32) -> &'a Scene {
+        let count = u32::try_from(self.motion.len()).unwrap_or(u32::MAX);
+        let slice = time_slice(x, y, sample, self.image.aa, count);
+        &self.motion[slice as usize]
     }
 
     /// The image settings.
@@ -184,7 +241,8 @@ impl<'a> Renderer<'a> {
             return self.original_sample(si, sj, peak, scratch);
         }
         let ray = self.rt_ray(x, y, i, j);
-        self.scene.trace(&ray, Rgb::ONE, scratch)
+        self.scene_at(x, y, j * aa + i)
+            .trace(&ray, Rgb::ONE, scratch)
     }
 
     /// The camera ray of sub-pixel sample `(i, j)` of pixel `(x, y)` by rt's rules:
@@ -263,10 +321,21 @@ impl<'a> Renderer<'a> {
     }
 
     /// The light of sample `(si, sj)` of the large image by the original's camera
-    /// and recursion ([`Scene::trace_original`]), `None` if it is ambiguous.
+    /// and recursion ([`Scene::trace_original`]), `None` if it is ambiguous. With
+    /// motion blur, in the time slice of the sample's own pixel and sub-pixel.
     fn original_trace(&self, si: u64, sj: u64, scratch: &mut Vec<Hit>) -> Option<Rgb> {
         let ray = self.original_ray(si, sj);
-        self.scene.trace_original(&ray, scratch)
+        let scene = if self.motion.is_empty() {
+            self.scene
+        } else {
+            let aa = self.image.aa.max(1);
+            let big = u64::from(aa);
+            // Pixel and sub-pixel of the sample (in range: `si < width aa`).
+            let (x, i) = ((si / big) as u32, (si % big) as u32);
+            let (y, j) = ((sj / big) as u32, (sj % big) as u32);
+            self.slice_at(x, y, j * aa + i)
+        };
+        scene.trace_original(&ray, scratch)
     }
 
     /// The camera ray of sample `(si, sj)` of the large image under
@@ -391,7 +460,9 @@ impl<'a> Renderer<'a> {
             for j in 0..aa {
                 for i in 0..aa {
                     let ray = self.camera_ray(x, y, i, j);
-                    let surface = self.scene.first_surface(&ray, &mut scratch);
+                    let surface = self
+                        .scene_at(x, y, j * aa + i)
+                        .first_surface(&ray, &mut scratch);
                     sum.add(surface.as_ref(), background);
                     if (i, j) == probe_at {
                         probe = surface;

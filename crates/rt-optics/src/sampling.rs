@@ -128,6 +128,32 @@ pub fn lens_sample(x: u32, y: u32, sample: u32, aa: u32) -> DVec2 {
     ))
 }
 
+/// The time slice, of `slices` instants of the shutter, that sub-pixel sample
+/// `sample` of pixel `(x, y)` is traced at, for an `aa` x `aa` grid of sub-pixels
+/// (motion blur: see [`crate::Renderer::with_motion`]).
+///
+/// The pixel's `n = aa²` samples are given the time strata `0..n` in an order
+/// shuffled per pixel ([`permute`], Kensler 2013), stratum `p` standing for the
+/// times `[p / n, (p + 1) / n)` of the shutter; the whole pattern is shifted by a
+/// per-pixel offset `r / slices` of one stratum (`r` hashed, in `0..slices`), and a
+/// time in `[0, 1)` goes to slice `floor(time * slices)`:
+/// `slice = floor((p slices + r) / n)`. The points `(p slices + r)` are evenly
+/// spaced by `slices`, so each slice (an interval of `n` of them) gets
+/// `floor(n / slices)` or `ceil(n / slices)` of a pixel's samples, and with fewer
+/// samples than slices the offset spreads neighbouring pixels over all of them. The
+/// seed is the pixel's [`pixel_seed`] mixed with constants of its own, so that the
+/// time of a sample is independent of its lens position ([`lens_sample`]).
+pub fn time_slice(x: u32, y: u32, sample: u32, aa: u32, slices: u32) -> u32 {
+    let aa = aa.max(1);
+    let n = aa * aa;
+    let slices = slices.max(1);
+    let seed = pixel_seed(x, y);
+    let stratum = permute(sample % n, n, pcg_hash(seed ^ 0x7a3d_91c5));
+    // `r` in `0..slices`: the top bits of a hash, scaled (Lemire's multiply-shift).
+    let r = (u64::from(pcg_hash(seed ^ 0x2c1b_e6f3)) * u64::from(slices)) >> 32;
+    ((u64::from(stratum) * u64::from(slices) + r) / u64::from(n)) as u32
+}
+
 /// Point `i` of the spherical Fibonacci set of `n` points on the unit sphere:
 /// `z = 1 - (2i + 1) / n`, `phi = 2 pi frac(i / Φ)` with Φ the golden ratio.
 /// The points are spread evenly, each standing for an equal area `4 pi / n`
@@ -181,6 +207,51 @@ mod tests {
                 assert!(cells.iter().chain(&cols).chain(&rows).all(|&c| c == 1));
             }
         }
+    }
+
+    /// A pixel's samples spread over the slices as evenly as they can: every slice
+    /// gets `floor(n / slices)` or `ceil(n / slices)` of them; with fewer samples
+    /// than slices, neighbouring pixels reach every slice.
+    #[test]
+    fn time_slices_are_spread_evenly() {
+        for aa in [1, 2, 3, 4, 5, 8] {
+            let n = aa * aa;
+            for slices in [1, 2, 3, 7, 16, 25, 64, 256] {
+                let mut reached = vec![false; slices as usize];
+                for (x, y) in [(0, 0), (1, 0), (17, 3), (640, 479), (12345, 999)] {
+                    let mut counts = vec![0u32; slices as usize];
+                    for k in 0..n {
+                        let t = time_slice(x, y, k, aa, slices);
+                        assert!(t < slices, "aa {aa} slices {slices}: slice {t}");
+                        counts[t as usize] += 1;
+                    }
+                    let (lo, hi) = (n / slices, n.div_ceil(slices));
+                    assert!(
+                        counts.iter().all(|&c| c == lo || c == hi),
+                        "aa {aa} slices {slices} pixel ({x}, {y}): {counts:?}"
+                    );
+                }
+                for y in 0..64 {
+                    for x in 0..64 {
+                        for k in 0..n {
+                            reached[time_slice(x, y, k, aa, slices) as usize] = true;
+                        }
+                    }
+                }
+                assert!(reached.iter().all(|&r| r), "aa {aa} slices {slices}");
+            }
+        }
+    }
+
+    /// Time and lens position are not paired the same way in every pixel.
+    #[test]
+    fn time_slices_are_shuffled_per_pixel() {
+        let order = |x, y| -> Vec<u32> { (0..16).map(|k| time_slice(x, y, k, 4, 16)).collect() };
+        let first = order(0, 0);
+        assert!((1..20).any(|x| order(x, 0) != first));
+        // One sample a pixel, as many slices: the slice changes from pixel to pixel.
+        let slices: Vec<u32> = (0..32).map(|x| time_slice(x, 5, 0, 1, 8)).collect();
+        assert!(slices.iter().any(|&t| t != slices[0]), "{slices:?}");
     }
 
     #[test]
