@@ -3,7 +3,7 @@
 
 pub mod fuzz;
 
-use rt_optics::{Film, ImageSettings, Renderer, ToneMap};
+use rt_optics::{Film, ImageSettings, ToneMap};
 use rt_scene::LoadedScene;
 use std::path::{Path, PathBuf};
 
@@ -25,7 +25,7 @@ pub fn load_scene(name: &str) -> LoadedScene {
 /// by the scene's image formation rules (`[image] compat`), on the calling thread.
 pub fn render(loaded: &LoadedScene, width: u32, height: u32, aa: u32) -> Film {
     let image = ImageSettings::new(width, height, aa).with_compat(loaded.image.compat);
-    Renderer::new(&loaded.scene, image).render()
+    loaded.renderer(image).render()
 }
 
 /// The 64-bit FNV-1a hash of some bytes: a stable fingerprint for snapshots.

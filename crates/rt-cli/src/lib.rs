@@ -19,7 +19,7 @@ pub use args::{
 };
 
 use miette::Report;
-use rt_optics::{Compat, ImageSettings, Renderer, Tile, ToneMap};
+use rt_optics::{Compat, ImageSettings, Tile, ToneMap};
 use rt_render::exr;
 use rt_render::{Destination, Encoded, OutputFormat};
 use rt_scene::{ErrorKind, LoadedScene};
@@ -439,7 +439,7 @@ fn render_frame(
         || std::thread::available_parallelism().map_or(1, std::num::NonZero::get),
         std::num::NonZero::get,
     );
-    let renderer = Renderer::new(&loaded.scene, image);
+    let renderer = loaded.renderer(image);
     let own_bar;
     let bar = match frames {
         Some(progress) => {

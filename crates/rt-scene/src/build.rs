@@ -3,9 +3,9 @@
 
 use crate::format::MAX_MAGNITUDE;
 use crate::format::{
-    CameraDef, Colour, CompatDef, CuboidDef, ImageDef, Ior, LightDef, LightKind, MaterialDef,
-    MeshDef, NodeDef, PolyhedronDef, RenderDef, SceneFile, ShadowDef, StepDef, TextureDef,
-    TextureKind, ToneMapDef, Vec3,
+    AnimationDef, CameraDef, Colour, CompatDef, CuboidDef, ImageDef, Ior, LightDef, LightKind,
+    MaterialDef, MeshDef, NodeDef, PolyhedronDef, RenderDef, SceneFile, ShadowDef, StepDef,
+    TextureDef, TextureKind, ToneMapDef, Vec3,
 };
 use crate::texels::{ImageError, Images};
 use crate::text::{NAME_CHARS, shown};
@@ -193,16 +193,39 @@ fn check_shadow_rays(file: &SceneFile, lights: &[Light]) -> Result<()> {
 }
 
 /// Refuses a frame whose build would apply more than [`MAX_ANIMATION_STEPS`] steps:
-/// frame `frame` applies each solid's `animate` steps `frame` times.
-fn check_animation_work(file: &SceneFile, frame: u32) -> Result<()> {
+/// frame `frame` applies each solid's `animate` steps `frame` times, and with motion
+/// blur each of its `slices` time slices up to `frame + 1` times more.
+fn check_animation_work(file: &SceneFile, frame: u32, slices: u32) -> Result<()> {
     let nodes = file.solids.values().chain(&file.objects);
     let steps: u64 = nodes
         .clone()
         .map(|n| n.get_ref().animate.len() as u64)
         .sum();
     let work = steps.saturating_mul(u64::from(frame));
-    if work <= MAX_ANIMATION_STEPS {
+    let motion = steps
+        .saturating_mul(u64::from(frame) + 1)
+        .saturating_mul(u64::from(slices));
+    if work <= MAX_ANIMATION_STEPS && motion <= MAX_ANIMATION_STEPS {
         return Ok(());
+    }
+    if work <= MAX_ANIMATION_STEPS {
+        let at = file
+            .animation
+            .as_ref()
+            .and_then(|a| a.motion_samples.as_ref().map(Spanned::span))
+            .or_else(|| file.animation.as_ref()?.shutter.as_ref().map(Spanned::span))
+            .unwrap_or(0..0);
+        return Err(BuildError::new(
+            at,
+            format!(
+                "motion blur builds frame {frame} at {slices} instants, applying the scene's {steps} animate steps up to {} times each: {} steps, more than the limit of {}",
+                u64::from(frame) + 1,
+                crate::text::grouped(motion),
+                crate::text::grouped(MAX_ANIMATION_STEPS)
+            ),
+            "motion blur asked for here",
+        )
+        .with_help("use fewer `motion-samples`, or steps that reach the pose of a late frame directly"));
     }
     let first = nodes
         .flat_map(|n| n.get_ref().animate.first())
@@ -243,10 +266,18 @@ pub(crate) fn build(file: &SceneFile, context: &Context<'_>) -> Result<LoadedSce
         Some(f) => Some(int_in(Some(f), 1, 1, MAX_FRAMES, "frame count")?),
         None => None,
     };
+    let shutter = shutter(file.animation.as_ref())?;
     let limits = crate::graph::Limits::of(file.limits.as_ref())?;
     crate::graph::check(file, limits)?;
     let mut builder = Builder::new(file, context, limits)?;
-    check_animation_work(file, context.frame)?;
+    // A still scene looks the same at every instant: no time slices.
+    let animated = file
+        .solids
+        .values()
+        .chain(&file.objects)
+        .any(|n| !n.get_ref().animate.is_empty());
+    let shutter = shutter.filter(|_| animated);
+    check_animation_work(file, context.frame, shutter.map_or(0, |s| s.slices()))?;
     let lights = file.lights.iter().map(light).collect::<Result<Vec<_>>>()?;
     check_shadow_rays(file, &lights)?;
     // Every named solid is checked, whether or not an object uses it, so a mistake
@@ -261,23 +292,141 @@ pub(crate) fn build(file: &SceneFile, context: &Context<'_>) -> Result<LoadedSce
         let (solid, _centre) = builder.node(object, None)?;
         solids.push(solid);
     }
-    let mut scene = Scene {
-        geometry: Aggregate::new(solids),
-        materials: builder.materials,
-        lights,
-        background,
-        camera,
-        options,
+    // Motion blur: the objects again at each instant of the shutter (named solids
+    // built anew, mesh files and inline meshes shared with the frame's).
+    let mut slices = Vec::new();
+    for part in shutter.map_or_else(Vec::new, Shutter::instants) {
+        builder.at(context.frame, part);
+        let mut solids = Vec::with_capacity(file.objects.len());
+        for object in &file.objects {
+            solids.push(builder.node(object, None)?.0);
+        }
+        slices.push(solids);
+    }
+    let assemble = |solids: Vec<Solid>, materials: Vec<Material>| {
+        let mut scene = Scene {
+            geometry: Aggregate::new(solids),
+            materials,
+            lights: lights.clone(),
+            background,
+            camera,
+            options,
+        };
+        scene.prepare_shadows();
+        scene
     };
-    scene.prepare_shadows();
+    let motion = slices
+        .into_iter()
+        .map(|solids| assemble(solids, builder.materials.clone()))
+        .collect();
+    let scene = assemble(solids, builder.materials);
     Ok(LoadedScene {
         scene,
+        motion,
         image,
         tonemap,
         frames,
         animated: false,
         warnings: Vec::new(),
     })
+}
+
+/// The most instants a frame's shutter may be sampled at (`[animation]
+/// motion-samples`): each is a whole build of the scene's geometry.
+pub(crate) const MAX_MOTION_SAMPLES: i64 = crate::MAX_MOTION_SAMPLES as i64;
+
+/// The number of instants when only a `shutter` is given.
+const DEFAULT_MOTION_SAMPLES: i64 = 16;
+
+/// Motion blur's shutter: open from `open` to `close` (fractions of a frame
+/// interval, `0 <= open <= close <= 1`), sampled at `samples` instants.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Shutter {
+    open: f64,
+    close: f64,
+    samples: u32,
+}
+
+impl Shutter {
+    /// The number of time slices built: one for a shutter of zero length (every
+    /// instant is the same), else `samples`.
+    fn slices(self) -> u32 {
+        if self.open == self.close {
+            1
+        } else {
+            self.samples
+        }
+    }
+
+    /// The instants, as fractions of the frame: `open + (close - open) i / (S - 1)`
+    /// for `i` in `0..S`, the ends included (so the smear spans exactly the motion
+    /// during the shutter); `open` alone for one. Each is written as the blend
+    /// `open (1 - u) + close u`, exact at both ends.
+    fn instants(self) -> Vec<f64> {
+        let (open, close, slices) = (self.open, self.close, self.slices());
+        (0..slices)
+            .map(|i| {
+                if slices == 1 {
+                    open
+                } else {
+                    let u = f64::from(i) / f64::from(slices - 1);
+                    open * (1.0 - u) + close * u
+                }
+            })
+            .collect()
+    }
+}
+
+/// The shutter of `[animation]`, if it gives one: `shutter = [open, close]`, both in
+/// 0 to 1 and `open <= close`, and `motion-samples` in 1 to [`MAX_MOTION_SAMPLES`]
+/// (only beside a `shutter`).
+fn shutter(def: Option<&AnimationDef>) -> Result<Option<Shutter>> {
+    let Some(def) = def else { return Ok(None) };
+    let Some(pair) = &def.shutter else {
+        if let Some(samples) = &def.motion_samples {
+            return Err(BuildError::new(
+                samples.span(),
+                "`motion-samples` needs a `shutter`",
+                "no `shutter` in [animation]",
+            )
+            .with_help("motion blur is on when the shutter is given: shutter = [0, 0.5] keeps it open for the first half of each frame"));
+        }
+        return Ok(None);
+    };
+    let [open, close] = pair.get_ref().as_slice() else {
+        return Err(BuildError::new(
+            pair.span(),
+            format!(
+                "a shutter is two numbers [open, close], not {}",
+                pair.get_ref().len()
+            ),
+            "expected [open, close]",
+        )
+        .with_help("fractions of the time from one frame to the next: shutter = [0, 0.5] is open for the first half"));
+    };
+    let help = "the shutter opens and closes within the frame: 0 is the frame's own instant, 1 the next frame's";
+    let open_at = closed_range(open, 0.0, 1.0, "shutter open").map_err(|e| e.with_help(help))?;
+    let close_at = closed_range(close, 0.0, 1.0, "shutter close").map_err(|e| e.with_help(help))?;
+    if close_at < open_at {
+        return Err(BuildError::new(
+            close.span(),
+            format!("the shutter closes at {close_at}, before it opens at {open_at}"),
+            format!("expected a number >= {open_at}"),
+        )
+        .with_help("write [open, close] with open first"));
+    }
+    let samples = int_in(
+        def.motion_samples.as_ref(),
+        DEFAULT_MOTION_SAMPLES,
+        1,
+        MAX_MOTION_SAMPLES,
+        "motion-samples",
+    )?;
+    Ok(Some(Shutter {
+        open: open_at,
+        close: close_at,
+        samples,
+    }))
 }
 
 fn image_settings(def: &ImageDef) -> Result<(ImageSettings, ToneMap)> {
@@ -876,10 +1025,16 @@ struct Builder<'a> {
     stack: Vec<&'a str>,
     /// The frame being built.
     frame: u32,
+    /// With motion blur, the fraction of a frame past `frame` being built: every
+    /// `animate` step is applied that fraction of itself once more (0: none).
+    part: f64,
     /// The folders of the scene's texts.
     bases: crate::compose::Bases,
     /// Mesh files loaded so far: instances share one mesh and one BVH.
     meshes: HashMap<MeshKey, Arc<Mesh>>,
+    /// Meshes written in place, built so far, by their table and surface tag: the
+    /// time slices of motion blur share the frame's.
+    inline_meshes: HashMap<(*const MeshDef, SurfaceTag), Arc<Mesh>>,
     /// Named solids built so far, by name and inherited material: every further use
     /// shares the one built (a clone of a [`Solid`] shares its nodes), so a file that
     /// names a solid twice at each of 30 levels builds 30 solids, not 2^30.
@@ -921,11 +1076,25 @@ impl<'a> Builder<'a> {
             materials,
             stack: Vec::new(),
             frame: context.frame,
+            part: 0.0,
             bases: context.bases.clone(),
             meshes: HashMap::new(),
+            inline_meshes: HashMap::new(),
             built: HashMap::new(),
             limits,
         })
+    }
+
+    /// Builds from now on at the instant `frame + part` (`0 <= part <= 1`; 1 is
+    /// frame `frame + 1`, built as that whole frame): named solids are built again
+    /// for it.
+    fn at(&mut self, frame: u32, part: f64) {
+        (self.frame, self.part) = if part >= 1.0 {
+            (frame + 1, 0.0)
+        } else {
+            (frame, part)
+        };
+        self.built.clear();
     }
 
     /// Builds one node. `inherited` is the material of the nearest enclosing node that
@@ -1032,6 +1201,17 @@ impl<'a> Builder<'a> {
                     centre = new_centre;
                     if !per_frame.is_valid() || !centre.is_finite() {
                         return Err(placement_error(step.span(), Some(frame + 1)));
+                    }
+                }
+            }
+            // Motion blur between frames: each step a fraction of itself once more.
+            if self.part > 0.0 {
+                for step in &node.animate {
+                    let (transform, new_centre) = self.step_part(step, centre, Some(self.part))?;
+                    per_frame = per_frame.then(&transform);
+                    centre = new_centre;
+                    if !per_frame.is_valid() || !centre.is_finite() {
+                        return Err(placement_error(step.span(), Some(self.frame)));
                     }
                 }
             }
@@ -1184,6 +1364,10 @@ impl<'a> Builder<'a> {
         let smooth = m.smooth.unwrap_or(false);
         match (&m.file, &m.points, &m.faces) {
             (None, Some(points), Some(faces)) => {
+                let key = (std::ptr::from_ref(m), tag);
+                if let Some(mesh) = self.inline_meshes.get(&key) {
+                    return Ok(Arc::clone(mesh));
+                }
                 let mut builder = MeshBuilder::new().with_tag(tag);
                 if let Some(compact) = compact {
                     builder = builder.with_compact(compact);
@@ -1244,9 +1428,9 @@ impl<'a> Builder<'a> {
                     };
                     added.map_err(|e| mesh_error(face.span(), &e))?;
                 }
-                Ok(Arc::new(
-                    builder.build().map_err(|e| mesh_error(def.span(), &e))?,
-                ))
+                let mesh = Arc::new(builder.build().map_err(|e| mesh_error(def.span(), &e))?);
+                self.inline_meshes.insert(key, Arc::clone(&mesh));
+                Ok(mesh)
             }
             (Some(file), None, None) => {
                 if let Some(uvs) = &m.uvs {
@@ -1417,6 +1601,20 @@ impl<'a> Builder<'a> {
     /// One transform step about the solid's current `centre`; returns the transform
     /// and where the centre goes.
     fn step(&self, def: &Spanned<StepDef>, centre: DVec3) -> Result<(Transform, DVec3)> {
+        self.step_part(def, centre, None)
+    }
+
+    /// [`Builder::step`], or with `part = Some(s)` (`0 < s < 1`, motion blur between
+    /// frames) the fraction `s` of the step: a translation by `s v`, a rotation by
+    /// `s` times the angle (about the same axis and pivot), a scale by each factor
+    /// to the power `s` (the path of constant relative growth from 1 to the factor).
+    /// A negative factor, a mirror, has no such path and is refused.
+    fn step_part(
+        &self,
+        def: &Spanned<StepDef>,
+        centre: DVec3,
+        part: Option<f64>,
+    ) -> Result<(Transform, DVec3)> {
         let s = def.get_ref();
         let count = [
             s.translate.is_some(),
@@ -1448,11 +1646,13 @@ impl<'a> Builder<'a> {
                 "here",
             )
         };
+        // The angle of a rotation, whole or in part.
+        let angle = |degrees: f64| part.map_or(degrees, |p| degrees * p);
         let about_axis = |axis: DVec3, degrees: f64| {
-            Transform::rotate_about(centre, axis, degrees).ok_or_else(singular)
+            Transform::rotate_about(centre, axis, angle(degrees)).ok_or_else(singular)
         };
         let transform = if let Some(v) = s.translate {
-            Transform::translate(vec3_plain(v))
+            Transform::translate(part.map_or(vec3_plain(v), |p| vec3_plain(v) * p))
         } else if let Some(a) = s.rotate_x {
             about_axis(DVec3::X, a)?
         } else if let Some(a) = s.rotate_y {
@@ -1470,7 +1670,7 @@ impl<'a> Builder<'a> {
                 ));
             }
             let pivot = r.about.map_or(centre, vec3_plain);
-            Transform::rotate_about(pivot, axis, r.angle).ok_or_else(singular)?
+            Transform::rotate_about(pivot, axis, angle(r.angle)).ok_or_else(singular)?
         } else if let Some(scale) = &s.scale {
             let factors = DVec3::from_array(scale.get_ref().0);
             if factors.cmpeq(DVec3::ZERO).any() || !factors.is_finite() {
@@ -1480,6 +1680,18 @@ impl<'a> Builder<'a> {
                     "expected non-zero factors",
                 ));
             }
+            let factors = match part {
+                None => factors,
+                Some(_) if factors.cmplt(DVec3::ZERO).any() => {
+                    return Err(BuildError::new(
+                        scale.span(),
+                        "a negative scale factor mirrors the solid, which motion blur cannot do by degrees",
+                        "a mirror in an `animate` step, with a shutter",
+                    )
+                    .with_help("motion blur places the solid a fraction of each step between frames, and a mirror has no halfway; mirror it in `transform` and animate positive factors"));
+                }
+                Some(p) => DVec3::new(factors.x.powf(p), factors.y.powf(p), factors.z.powf(p)),
+            };
             Transform::scale_about(centre, factors).ok_or_else(singular)?
         } else {
             unreachable!("exactly one key was checked above")

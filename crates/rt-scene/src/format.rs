@@ -81,11 +81,15 @@ pub(crate) struct CameraDef {
     pub focus_distance: Option<Spanned<f64>>,
 }
 
-/// `[animation]`: how many frames an animated scene has.
+/// `[animation]`: how many frames an animated scene has, and its motion blur.
 #[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields, rename_all = "kebab-case")]
 pub(crate) struct AnimationDef {
     pub frames: Option<Spanned<i64>>,
+    /// Motion blur: `[open, close]`, fractions of a frame interval.
+    pub shutter: Option<Spanned<Vec<Spanned<f64>>>>,
+    /// Motion blur: the number of instants of the shutter the scene is built at.
+    pub motion_samples: Option<Spanned<i64>>,
 }
 
 /// `[limits]`: how large a scene may grow (`docs/limits.md`).

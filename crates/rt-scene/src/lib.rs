@@ -32,7 +32,7 @@
 //!     "ball.toml",
 //! )?;
 //! assert_eq!((scene.image.width, scene.image.height), (32, 24));
-//! let film = rt_optics::Renderer::new(&scene.scene, scene.image).render();
+//! let film = scene.renderer(scene.image).render();
 //! assert!(film.pixel(16, 12)[0] > 0.0);
 //!
 //! // Mistakes are located: file, line and column.
@@ -76,6 +76,13 @@ use std::path::Path;
 pub struct LoadedScene {
     /// What to render.
     pub scene: Scene,
+    /// Motion blur's time slices (`[animation] shutter`): the scene built at each
+    /// instant of the frame's shutter, in time order, for
+    /// [`rt_optics::Renderer::with_motion`]; empty without a shutter, or when no
+    /// solid has `animate` steps. Each holds its own placement of the objects and its
+    /// own BVH over them, sharing meshes (their triangles and BVHs) and images with
+    /// `scene`: the memory of a slice is that of the frame's solids above the meshes.
+    pub motion: Vec<Scene>,
     /// Image size and supersampling from the file's `[image]` table (or defaults).
     pub image: ImageSettings,
     /// Tone mapping from the file's `[image]` table (or the default, `srgb`).
@@ -89,6 +96,14 @@ pub struct LoadedScene {
     pub warnings: Vec<Warning>,
 }
 
+impl LoadedScene {
+    /// A renderer of the scene at `image`'s settings, with its motion blur (the
+    /// time slices in [`LoadedScene::motion`], if any).
+    pub fn renderer(&self, image: ImageSettings) -> rt_optics::Renderer<'_> {
+        rt_optics::Renderer::new(&self.scene, image).with_motion(&self.motion)
+    }
+}
+
 /// Reads and builds the scene file at `path` (its first frame).
 ///
 /// Files the scene refers to (meshes, textures) are found relative to the scene
@@ -96,6 +111,11 @@ pub struct LoadedScene {
 pub fn load(path: &Path) -> Result<LoadedScene, SceneError> {
     load_frame(path, 0)
 }
+
+/// The most instants a frame's shutter may be sampled at (`[animation]
+/// motion-samples`): each is a build of the scene's solids (not of its meshes, which
+/// every instant shares).
+pub const MAX_MOTION_SAMPLES: u32 = 256;
 
 /// The most frames an animation may have (`[animation] frames` is at most this), and
 /// so one more than the highest frame number of a scene that gives no count.
