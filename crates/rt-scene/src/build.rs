@@ -421,7 +421,10 @@ fn shutter(def: Option<&AnimationDef>) -> Result<Option<Shutter>> {
         1,
         MAX_MOTION_SAMPLES,
         "motion-samples",
-    )?;
+    )
+    .map_err(|e| {
+        e.with_help("the number of instants of the shutter the frame is built at, each holding the scene's solids (meshes are shared); the pixel's aa x aa samples spread over them, so about aa x aa is enough")
+    })?;
     Ok(Some(Shutter {
         open: open_at,
         close: close_at,
