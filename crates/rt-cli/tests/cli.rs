@@ -267,6 +267,57 @@ fn frame_ranges_render_numbered_files_and_resume_skips_complete_ones() {
     assert!(!dir.path().join("h999999.png").exists());
 }
 
+/// Motion blur (`[animation] shutter`): the same bytes for any thread count, each
+/// frame of a range its own shutter, `--set` turns it off (a shutter of zero length)
+/// and a bad shutter from the command line is an invalid scene, located in the
+/// argument.
+#[test]
+fn motion_blur_from_the_command_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let small = ["--width", "48", "--height", "30", "-q"];
+    let mut images = Vec::new();
+    for threads in ["1", "3"] {
+        let path = dir.path().join(format!("blur{threads}.png"));
+        let mut args = small.to_vec();
+        args.extend(["--threads", threads]);
+        let out = render("scenes/motionblur.toml", &path, &args);
+        assert!(out.status.success(), "{}", stderr(&out));
+        images.push(std::fs::read(&path).unwrap());
+    }
+    assert_eq!(images[0], images[1]);
+    let sharp = dir.path().join("sharp.png");
+    let mut args = small.to_vec();
+    args.extend(["--set", "animation.shutter=[0, 0]"]);
+    assert!(
+        render("scenes/motionblur.toml", &sharp, &args)
+            .status
+            .success()
+    );
+    assert_ne!(std::fs::read(&sharp).unwrap(), images[0]);
+
+    // Frames: frame 0 of a range is the image rendered alone; frame 1 moved on.
+    let pattern = dir.path().join("f#.png");
+    let mut args = small.to_vec();
+    args.extend(["--frames", "0-1"]);
+    let out = render("scenes/motionblur.toml", &pattern, &args);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let f0 = std::fs::read(dir.path().join("f0.png")).unwrap();
+    assert_eq!(f0, images[0]);
+    assert_ne!(f0, std::fs::read(dir.path().join("f1.png")).unwrap());
+
+    let mut args = small.to_vec();
+    args.extend(["--set", "animation.shutter=[0.5, 0.2]"]);
+    let out = render("scenes/motionblur.toml", &dir.path().join("bad.png"), &args);
+    assert_eq!(out.status.code(), Some(3), "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("--set:1:")
+            && stderr(&out).contains("the shutter closes at 0.2, before it opens at 0.5"),
+        "{}",
+        stderr(&out)
+    );
+    assert!(!dir.path().join("bad.png").exists());
+}
+
 /// `--adaptive C`: the same bytes for any thread count, fewer samples than full
 /// supersampling (the summary says how many), a contrast outside 0..=1 is a usage
 /// error, and `--no-adaptive` renders every sample.

@@ -71,8 +71,9 @@ fn tiles_match_whole(dir: &Path, scene: &str, size: &[&str], n: u32) {
 fn tiles_merge_to_the_bytes_of_a_whole_render() {
     let dir = tempfile::tempdir().unwrap();
     // `normalize` under the original's rules (its sample peak spans the image) and
-    // `srgb`; full and adaptive supersampling; odd sizes.
-    let cases: [(&str, &[&str]); 4] = [
+    // `srgb`; full and adaptive supersampling; odd sizes; motion blur, by rt's rules
+    // and the original's (whose tie repair traces neighbours in their own slices).
+    let cases: [(&str, &[&str]); 6] = [
         (
             "scenes/chessboard.toml",
             &["--width", "37", "--height", "23"],
@@ -93,6 +94,25 @@ fn tiles_merge_to_the_bytes_of_a_whole_render() {
                 "0.02",
                 "--tonemap",
                 "normalize",
+            ],
+        ),
+        (
+            "scenes/motionblur.toml",
+            &["--width", "35", "--height", "21", "--adaptive", "0.05"],
+        ),
+        (
+            "scenes/blockmovie.toml",
+            &[
+                "--width",
+                "36",
+                "--height",
+                "21",
+                "--aa",
+                "2",
+                "--set",
+                "animation.shutter=[0, 1]",
+                "--set",
+                "animation.motion-samples=5",
             ],
         ),
     ];

@@ -30,8 +30,9 @@
 //! large enough). Everything a sample does (adaptive probes, the passes, the
 //! original's tie repair, which traces each neighbour in its own slice) happens in
 //! its slice, chosen from its coordinates alone, so tiles and threads still cannot
-//! change a bit. Without slices the only cost is one test of an empty slice per
-//! sample.
+//! change a bit. Without slices nothing is added to a sample's work: whether there
+//! are slices is decided once per tile (or pixel), and the sampling functions are
+//! compiled twice, with and without them (a `const MOTION: bool` parameter).
 
 use crate::passes::PassSum;
 use crate::sampling::{lens_sample, time_slice};
@@ -125,6 +126,19 @@ impl<'a> Renderer<'a> {
         }
     }
 
+    /// [`Renderer::scene_at`] decided at compile time: `MOTION` says whether the
+    /// renderer has time slices. The colour's sampling functions take it as a
+    /// parameter, chosen once per pixel or tile, so that without motion blur they
+    /// are the code they were before it, not one more test per sample.
+    #[inline(always)]
+    fn scene_of<const MOTION: bool>(&self, x: u32, y: u32, sample: u32) -> &'a Scene {
+        if MOTION {
+            self.slice_at(x, y, sample)
+        } else {
+            self.scene
+        }
+    }
+
     /// The time slice of sub-pixel sample `sample` of pixel `(x, y)` (with motion
     /// blur only: `self.motion` is not empty).
     #[inline(never)]
@@ -167,20 +181,29 @@ impl<'a> Renderer<'a> {
     /// traces the probes of the pixel's neighbours too; [`Renderer::render_tile`]
     /// shares them between pixels.
     pub fn pixel_with(&self, x: u32, y: u32, scratch: &mut Vec<Hit>) -> [f32; 3] {
+        if self.motion.is_empty() {
+            self.pixel_in::<false>(x, y, scratch)
+        } else {
+            self.pixel_in::<true>(x, y, scratch)
+        }
+    }
+
+    /// [`Renderer::pixel_with`], with or without time slices (`MOTION`).
+    fn pixel_in<const MOTION: bool>(&self, x: u32, y: u32, scratch: &mut Vec<Hit>) -> [f32; 3] {
         let mut peak = 0.0;
         let Some(contrast) = self.image.contrast() else {
-            return to_film(self.supersample(x, y, None, &mut peak, scratch));
+            return to_film(self.supersample::<MOTION>(x, y, None, &mut peak, scratch));
         };
-        let probe = self.probe(x, y, &mut peak, scratch);
+        let probe = self.probe::<MOTION>(x, y, &mut peak, scratch);
         let refine = self.needs_refining(x, y, contrast, |wx, wy| {
             if (wx, wy) == (x, y) {
                 probe
             } else {
-                self.probe(wx, wy, &mut peak, scratch)
+                self.probe::<MOTION>(wx, wy, &mut peak, scratch)
             }
         });
         if refine {
-            to_film(self.supersample(x, y, Some(probe), &mut peak, scratch))
+            to_film(self.supersample::<MOTION>(x, y, Some(probe), &mut peak, scratch))
         } else {
             to_film(probe)
         }
@@ -190,7 +213,7 @@ impl<'a> Renderer<'a> {
     /// is taken from `probe` if given (it is the same trace, summed in its place).
     /// `peak` rises to the largest component of a sample that counts towards
     /// [`Film::sample_peak`] (under [`Compat::Original`] only).
-    fn supersample(
+    fn supersample<const MOTION: bool>(
         &self,
         x: u32,
         y: u32,
@@ -206,7 +229,7 @@ impl<'a> Renderer<'a> {
             for i in 0..aa {
                 sum += match probe {
                     Some(value) if (i, j) == (pi, pj) => value,
-                    _ => self.sample(x, y, i, j, peak, scratch),
+                    _ => self.sample::<MOTION>(x, y, i, j, peak, scratch),
                 };
             }
         }
@@ -224,7 +247,7 @@ impl<'a> Renderer<'a> {
     /// With a thin-lens camera, sub-pixel sample `k = j aa + i` goes through the lens
     /// position [`lens_sample`]`(x, y, k, aa)`.
     #[inline]
-    fn sample(
+    fn sample<const MOTION: bool>(
         &self,
         x: u32,
         y: u32,
@@ -238,10 +261,10 @@ impl<'a> Renderer<'a> {
         if compat == Compat::Original {
             let si = u64::from(x) * u64::from(aa) + u64::from(i);
             let sj = u64::from(y) * u64::from(aa) + u64::from(j);
-            return self.original_sample(si, sj, peak, scratch);
+            return self.original_sample::<MOTION>(si, sj, peak, scratch);
         }
         let ray = self.rt_ray(x, y, i, j);
-        self.scene_at(x, y, j * aa + i)
+        self.scene_of::<MOTION>(x, y, j * aa + i)
             .trace(&ray, Rgb::ONE, scratch)
     }
 
@@ -289,8 +312,14 @@ impl<'a> Renderer<'a> {
     /// enough (93 of 360,000 in the kaleidoscope) that the extra traces cost nothing
     /// measurable.
     #[inline(never)]
-    fn original_sample(&self, si: u64, sj: u64, peak: &mut f32, scratch: &mut Vec<Hit>) -> Rgb {
-        if let Some(colour) = self.original_trace(si, sj, scratch) {
+    fn original_sample<const MOTION: bool>(
+        &self,
+        si: u64,
+        sj: u64,
+        peak: &mut f32,
+        scratch: &mut Vec<Hit>,
+    ) -> Rgb {
+        if let Some(colour) = self.original_trace::<MOTION>(si, sj, scratch) {
             *peak = peak.max(colour.max_element() as f32);
             return colour;
         }
@@ -307,7 +336,7 @@ impl<'a> Renderer<'a> {
                 if (ni, nj) == (si, sj) {
                     continue;
                 }
-                if let Some(colour) = self.original_trace(ni, nj, scratch) {
+                if let Some(colour) = self.original_trace::<MOTION>(ni, nj, scratch) {
                     sum += colour;
                     found += 1;
                 }
@@ -323,25 +352,39 @@ impl<'a> Renderer<'a> {
     /// The light of sample `(si, sj)` of the large image by the original's camera
     /// and recursion ([`Scene::trace_original`]), `None` if it is ambiguous. With
     /// motion blur, in the time slice of the sample's own pixel and sub-pixel.
-    fn original_trace(&self, si: u64, sj: u64, scratch: &mut Vec<Hit>) -> Option<Rgb> {
+    fn original_trace<const MOTION: bool>(
+        &self,
+        si: u64,
+        sj: u64,
+        scratch: &mut Vec<Hit>,
+    ) -> Option<Rgb> {
         let ray = self.original_ray(si, sj);
-        let scene = if self.motion.is_empty() {
-            self.scene
+        let scene = if MOTION {
+            self.original_slice(si, sj)
         } else {
-            let aa = self.image.aa.max(1);
-            let big = u64::from(aa);
-            // Pixel and sub-pixel of the sample (in range: `si < width aa`).
-            let (x, i) = ((si / big) as u32, (si % big) as u32);
-            let (y, j) = ((sj / big) as u32, (sj % big) as u32);
-            self.slice_at(x, y, j * aa + i)
+            self.scene
         };
         scene.trace_original(&ray, scratch)
+    }
+
+    /// The time slice of sample `(si, sj)` of the large image under
+    /// [`Compat::Original`]: that of its pixel and sub-pixel (with motion blur only).
+    #[inline(never)]
+    fn original_slice(&self, si: u64, sj: u64) -> &'a Scene {
+        let aa = self.image.aa.max(1);
+        let big = u64::from(aa);
+        // Pixel and sub-pixel of the sample (in range: `si < width aa`).
+        let (x, i) = ((si / big) as u32, (si % big) as u32);
+        let (y, j) = ((sj / big) as u32, (sj % big) as u32);
+        self.slice_at(x, y, j * aa + i)
     }
 
     /// The camera ray of sample `(si, sj)` of the large image under
     /// [`Compat::Original`]: through its corner (and a lens position with an
     /// aperture).
-    #[inline]
+    // Always inlined: it is on every sample of the original's path, and two copies
+    // of that path (with and without motion blur) made it look too large to inline.
+    #[inline(always)]
     fn original_ray(&self, si: u64, sj: u64) -> Ray {
         let ImageSettings {
             width, height, aa, ..
@@ -380,9 +423,15 @@ impl<'a> Renderer<'a> {
     }
 
     /// The probe of pixel `(x, y)`: its sample nearest the centre.
-    fn probe(&self, x: u32, y: u32, peak: &mut f32, scratch: &mut Vec<Hit>) -> Rgb {
+    fn probe<const MOTION: bool>(
+        &self,
+        x: u32,
+        y: u32,
+        peak: &mut f32,
+        scratch: &mut Vec<Hit>,
+    ) -> Rgb {
         let (i, j) = probe_index(self.image.aa.max(1));
-        self.sample(x, y, i, j, peak, scratch)
+        self.sample::<MOTION>(x, y, i, j, peak, scratch)
     }
 
     /// Renders `tile` into `out`, row-major within the tile, and reports the number
@@ -394,6 +443,15 @@ impl<'a> Renderer<'a> {
     /// If `out` does not hold exactly `tile.len()` pixels.
     pub fn render_tile(&self, tile: Tile, out: &mut [[f32; 3]]) -> TileReport {
         assert_eq!(out.len(), tile.len(), "the buffer must be the tile's size");
+        if self.motion.is_empty() {
+            self.render_tile_in::<false>(tile, out)
+        } else {
+            self.render_tile_in::<true>(tile, out)
+        }
+    }
+
+    /// [`Renderer::render_tile`], with or without time slices (`MOTION`).
+    fn render_tile_in<const MOTION: bool>(&self, tile: Tile, out: &mut [[f32; 3]]) -> TileReport {
         let mut scratch = Vec::new();
         let mut peak = 0.0f32;
         let report = |samples: u64, peak: f32| TileReport {
@@ -404,7 +462,7 @@ impl<'a> Renderer<'a> {
             let coords = (tile.y..tile.y + tile.height)
                 .flat_map(|y| (tile.x..tile.x + tile.width).map(move |x| (x, y)));
             for (slot, (x, y)) in out.iter_mut().zip(coords) {
-                *slot = to_film(self.supersample(x, y, None, &mut peak, &mut scratch));
+                *slot = to_film(self.supersample::<MOTION>(x, y, None, &mut peak, &mut scratch));
             }
             let aa = u64::from(self.image.aa.max(1));
             return report(tile.len() as u64 * aa * aa, peak);
@@ -420,7 +478,7 @@ impl<'a> Renderer<'a> {
         let pw = (x1 - x0) as usize;
         let probes: Vec<Rgb> = (y0..y1)
             .flat_map(|y| (x0..x1).map(move |x| (x, y)))
-            .map(|(x, y)| self.probe(x, y, &mut peak, &mut scratch))
+            .map(|(x, y)| self.probe::<MOTION>(x, y, &mut peak, &mut scratch))
             .collect();
         let at = |x: u32, y: u32| probes[(y - y0) as usize * pw + (x - x0) as usize];
         let mut traced = probes.len() as u64;
@@ -431,7 +489,7 @@ impl<'a> Renderer<'a> {
             let probe = at(x, y);
             *slot = if self.needs_refining(x, y, contrast, at) {
                 traced += extra;
-                to_film(self.supersample(x, y, Some(probe), &mut peak, &mut scratch))
+                to_film(self.supersample::<MOTION>(x, y, Some(probe), &mut peak, &mut scratch))
             } else {
                 to_film(probe)
             };

@@ -214,7 +214,9 @@ pub fn parse_frame_with(
 
 impl Composition {
     /// Builds frame `frame` of the composed scene: every solid's `animate` steps are
-    /// applied `frame` times after its `transform`.
+    /// applied `frame` times after its `transform`. With an `[animation] shutter`
+    /// the objects are built again at each instant of the frame's shutter, into
+    /// [`LoadedScene::motion`].
     pub fn frame(&self, frame: u32) -> Result<LoadedScene, SceneError> {
         use serde::Deserialize;
         let sources = self.sources();
@@ -237,6 +239,16 @@ impl Composition {
             .chain(&file.objects)
             .any(|n| !n.get_ref().animate.is_empty());
         loaded.warnings = warnings::of_scene(&loaded.scene, self.name());
+        let shutter = file.animation.as_ref().and_then(|a| a.shutter.as_ref());
+        if shutter.is_some() && !loaded.animated {
+            loaded.warnings.push(Warning::new(
+                WarningKind::NoAnimation,
+                format!(
+                    "{}: `shutter` has nothing to blur: no solid has `animate` steps",
+                    self.name()
+                ),
+            ));
+        }
         Ok(loaded)
     }
 }

@@ -15,7 +15,8 @@ pub enum WarningKind {
     /// No solid lies in front of the camera and the background is black: every pixel
     /// is black.
     NothingInFront,
-    /// Frames of a scene without animation were asked for: each is the same image.
+    /// Frames of a scene without animation were asked for: each is the same image;
+    /// or a shutter was given for motion blur, which then has nothing to blur.
     NoAnimation,
     /// A command-line flag has no effect on the output asked for (a tone map or an
     /// exposure for an EXR, which holds linear values).

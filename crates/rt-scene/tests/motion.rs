@@ -192,7 +192,18 @@ fn slices_are_placed_at_the_shutters_instants() {
     // Without `animate` steps the shutter changes nothing.
     let still = source.replace("animate = [{ translate = [6, 0, 0] }]\n", "");
     assert!(still.len() < source.len());
-    assert!(parse(&still, "still.toml").unwrap().motion.is_empty());
+    let still = parse(&still, "still.toml").unwrap();
+    assert!(still.motion.is_empty());
+    assert_eq!(still.warnings.len(), 1);
+    assert_eq!(still.warnings[0].kind, rt_scene::WarningKind::NoAnimation);
+    assert!(
+        still.warnings[0]
+            .message
+            .contains("`shutter` has nothing to blur"),
+        "{}",
+        still.warnings[0]
+    );
+    assert!(loaded.warnings.is_empty());
 }
 
 /// Turns and scales take their part too: half a frame of `rotate-y = 90` is 45
