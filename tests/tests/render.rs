@@ -33,6 +33,8 @@ fn solid_gallery_snapshots() {
         ("bunny", 128, 96, 1),
         ("chessboard", 150, 90, 2),
         ("textured", 128, 80, 1),
+        // Motion blur: 16 instants of the shutter over 2 x 2 samples a pixel.
+        ("motionblur", 120, 75, 2),
     ] {
         let loaded = load_scene(name);
         let film = render(&loaded, w, h, aa);
