@@ -267,3 +267,41 @@ fn tiles_give_the_bits_of_the_whole_image() {
         }
     }
 }
+
+/// The mesh inside a solid placed by transforms.
+fn mesh_of(solid: &rt_geom::Solid) -> &std::sync::Arc<rt_geom::Mesh> {
+    match solid {
+        rt_geom::Solid::Transformed(placed) => mesh_of(&placed.1),
+        rt_geom::Solid::Mesh(mesh) => mesh,
+        other => panic!("not a placed mesh: {other:?}"),
+    }
+}
+
+/// Every time slice shares the frame's meshes, from a file and written in place:
+/// the file is read once, and no triangle or BVH is built again.
+#[test]
+fn slices_share_the_frames_meshes() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(
+        dir.path().join("tetra.obj"),
+        "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n",
+    )
+    .unwrap();
+    let src = "version = 1\n\
+               [animation]\nshutter = [0, 1]\nmotion-samples = 4\n\
+               [[objects]]\nmesh = { file = \"tetra.obj\" }\n\
+               animate = [{ translate = [1, 0, 0] }]\n\
+               [[objects]]\n\
+               mesh = { points = [[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]], \
+                        faces = [[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]] }\n\
+               animate = [{ rotate-y = 10 }]\n";
+    let name = dir.path().join("meshes.toml");
+    let loaded = parse(src, &name.display().to_string()).unwrap();
+    assert_eq!(loaded.motion.len(), 4);
+    let frame: Vec<_> = loaded.scene.geometry.solids().map(mesh_of).collect();
+    for slice in &loaded.motion {
+        for (solid, mesh) in slice.geometry.solids().zip(&frame) {
+            assert!(std::sync::Arc::ptr_eq(mesh_of(solid), mesh));
+        }
+    }
+}
