@@ -209,14 +209,8 @@ fn check_animation_work(file: &SceneFile, frame: u32, slices: u32) -> Result<()>
         return Ok(());
     }
     if work <= MAX_ANIMATION_STEPS {
-        let at = file
-            .animation
-            .as_ref()
-            .and_then(|a| a.motion_samples.as_ref().map(Spanned::span))
-            .or_else(|| file.animation.as_ref()?.shutter.as_ref().map(Spanned::span))
-            .unwrap_or(0..0);
         return Err(BuildError::new(
-            at,
+            motion_span(file),
             format!(
                 "motion blur builds frame {frame} at {slices} instants, applying the scene's {steps} animate steps up to {} times each: {} steps, more than the limit of {}",
                 u64::from(frame) + 1,
@@ -268,7 +262,7 @@ pub(crate) fn build(file: &SceneFile, context: &Context<'_>) -> Result<LoadedSce
     };
     let shutter = shutter(file.animation.as_ref())?;
     let limits = crate::graph::Limits::of(file.limits.as_ref())?;
-    crate::graph::check(file, limits)?;
+    let primitives = crate::graph::check(file, limits)?;
     let mut builder = Builder::new(file, context, limits)?;
     // A still scene looks the same at every instant: no time slices.
     let animated = file
@@ -277,7 +271,9 @@ pub(crate) fn build(file: &SceneFile, context: &Context<'_>) -> Result<LoadedSce
         .chain(&file.objects)
         .any(|n| !n.get_ref().animate.is_empty());
     let shutter = shutter.filter(|_| animated);
-    check_animation_work(file, context.frame, shutter.map_or(0, |s| s.slices()))?;
+    let slices = shutter.map_or(0, |s| s.slices());
+    check_animation_work(file, context.frame, slices)?;
+    check_motion_primitives(file, primitives, slices, limits)?;
     let lights = file.lights.iter().map(light).collect::<Result<Vec<_>>>()?;
     check_shadow_rays(file, &lights)?;
     // Every named solid is checked, whether or not an object uses it, so a mistake
@@ -329,6 +325,41 @@ pub(crate) fn build(file: &SceneFile, context: &Context<'_>) -> Result<LoadedSce
         animated: false,
         warnings: Vec::new(),
     })
+}
+
+/// Where a scene asks for motion blur: its `motion-samples`, else its `shutter`.
+fn motion_span(file: &SceneFile) -> Range<usize> {
+    let animation = file.animation.as_ref();
+    animation
+        .and_then(|a| a.motion_samples.as_ref().map(Spanned::span))
+        .or_else(|| animation?.shutter.as_ref().map(Spanned::span))
+        .unwrap_or(0..0)
+}
+
+/// Refuses motion blur whose `slices` builds of the objects would hold more than
+/// `[limits] primitives` primitives together (the frame's `primitives` once more
+/// for each slice): each slice is a build of its own.
+fn check_motion_primitives(
+    file: &SceneFile,
+    primitives: u64,
+    slices: u32,
+    limits: crate::graph::Limits,
+) -> Result<()> {
+    let total = primitives.saturating_mul(u64::from(slices) + 1);
+    if slices == 0 || total <= limits.primitives {
+        return Ok(());
+    }
+    Err(BuildError::new(
+        motion_span(file),
+        format!(
+            "motion blur builds the scene's {} primitives again at {slices} instants: {} in all, more than the limit of {}",
+            crate::text::grouped(primitives),
+            crate::text::grouped(total),
+            crate::text::grouped(limits.primitives)
+        ),
+        "motion blur asked for here",
+    )
+    .with_help("use fewer `motion-samples`, or raise `[limits] primitives` (each instant holds its own copy of the solids; meshes are shared)"))
 }
 
 /// The most instants a frame's shutter may be sampled at (`[animation]

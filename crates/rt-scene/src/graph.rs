@@ -128,9 +128,9 @@ fn own_levels(node: &NodeDef) -> usize {
 
 /// Checks the graph of `file`'s named solids and objects against `limits`: no cycle,
 /// no chain of names deeper than `limits.nesting`, and no more than
-/// `limits.primitives` primitives in all. Unknown names are left to the build, which
-/// suggests a known one.
-pub(crate) fn check(file: &SceneFile, limits: Limits) -> Result<(), BuildError> {
+/// `limits.primitives` primitives in all; returns how many there are. Unknown names
+/// are left to the build, which suggests a known one.
+pub(crate) fn check(file: &SceneFile, limits: Limits) -> Result<u64, BuildError> {
     let index: HashMap<&str, (&Spanned<String>, &Spanned<NodeDef>)> = file
         .solids
         .iter()
@@ -164,7 +164,7 @@ pub(crate) fn check(file: &SceneFile, limits: Limits) -> Result<(), BuildError> 
             ));
         }
     }
-    Ok(())
+    Ok(total)
 }
 
 /// The primitive count, the nesting height of its references and the tree depth of
