@@ -271,9 +271,8 @@ pub(crate) fn build(file: &SceneFile, context: &Context<'_>) -> Result<LoadedSce
         .chain(&file.objects)
         .any(|n| !n.get_ref().animate.is_empty());
     let shutter = shutter.filter(|_| animated);
-    let slices = shutter.map_or(0, |s| s.slices());
-    check_animation_work(file, context.frame, slices)?;
-    check_motion_primitives(file, primitives, slices, limits)?;
+    let slice_count = shutter.map_or(0, |s| s.slices());
+    check_animation_work(file, context.frame, slice_count)?;
     let lights = file.lights.iter().map(light).collect::<Result<Vec<_>>>()?;
     check_shadow_rays(file, &lights)?;
     // Every named solid is checked, whether or not an object uses it, so a mistake
@@ -288,16 +287,32 @@ pub(crate) fn build(file: &SceneFile, context: &Context<'_>) -> Result<LoadedSce
         let (solid, _centre) = builder.node(object, None)?;
         solids.push(solid);
     }
-    // Motion blur: the objects again at each instant of the shutter (named solids
-    // built anew, mesh files and inline meshes shared with the frame's).
+    // Motion blur: the objects that move built again at each instant of the shutter
+    // (named solids built anew, mesh files and inline meshes shared with the
+    // frame's); the others are the frame's own, shared.
     let mut slices = Vec::new();
-    for part in shutter.map_or_else(Vec::new, Shutter::instants) {
+    let instants = shutter.map_or_else(Vec::new, Shutter::instants);
+    let moving: Vec<bool> = if instants.is_empty() {
+        Vec::new()
+    } else {
+        let mut memo = HashMap::new();
+        file.objects
+            .iter()
+            .map(|object| builder.moves(object.get_ref(), &mut memo))
+            .collect()
+    };
+    check_motion_primitives(file, &primitives, &moving, slice_count, limits)?;
+    for part in instants {
         builder.at(context.frame, part);
-        let mut solids = Vec::with_capacity(file.objects.len());
-        for object in &file.objects {
-            solids.push(builder.node(object, None)?.0);
+        let mut slice = Vec::with_capacity(file.objects.len());
+        for ((object, still), moves) in file.objects.iter().zip(&solids).zip(&moving) {
+            slice.push(if *moves {
+                builder.node(object, None)?.0
+            } else {
+                still.clone()
+            });
         }
-        slices.push(solids);
+        slices.push(slice);
     }
     let assemble = |solids: Vec<Solid>, materials: Vec<Material>| {
         let mut scene = Scene {
@@ -336,30 +351,39 @@ fn motion_span(file: &SceneFile) -> Range<usize> {
         .unwrap_or(0..0)
 }
 
-/// Refuses motion blur whose `slices` builds of the objects would hold more than
-/// `[limits] primitives` primitives together (the frame's `primitives` once more
-/// for each slice): each slice is a build of its own.
+/// Refuses motion blur whose `slices` builds of the objects that move would hold,
+/// with the frame's, more than `[limits] primitives` primitives: `primitives` are
+/// the objects' expanded counts, and `moving` says which of them move (each slice
+/// builds those again and shares the others).
 fn check_motion_primitives(
     file: &SceneFile,
-    primitives: u64,
+    primitives: &[u64],
+    moving: &[bool],
     slices: u32,
     limits: crate::graph::Limits,
 ) -> Result<()> {
-    let total = primitives.saturating_mul(u64::from(slices) + 1);
+    let frame: u64 = primitives.iter().sum();
+    let moved: u64 = primitives
+        .iter()
+        .zip(moving)
+        .filter(|(_, moves)| **moves)
+        .map(|(n, _)| *n)
+        .sum();
+    let total = frame.saturating_add(moved.saturating_mul(u64::from(slices)));
     if slices == 0 || total <= limits.primitives {
         return Ok(());
     }
     Err(BuildError::new(
         motion_span(file),
         format!(
-            "motion blur builds the scene's {} primitives again at {slices} instants: {} in all, more than the limit of {}",
-            crate::text::grouped(primitives),
+            "motion blur builds the {} primitives that move again at {slices} instants: {} in all with the frame's, more than the limit of {}",
+            crate::text::grouped(moved),
             crate::text::grouped(total),
             crate::text::grouped(limits.primitives)
         ),
         "motion blur asked for here",
     )
-    .with_help("use fewer `motion-samples`, or raise `[limits] primitives` (each instant holds its own copy of the solids; meshes are shared)"))
+    .with_help("use fewer `motion-samples`, or raise `[limits] primitives` (each instant holds its own copy of the solids that move; meshes are shared)"))
 }
 
 /// The most instants a frame's shutter may be sampled at (`[animation]
@@ -1129,6 +1153,29 @@ impl<'a> Builder<'a> {
             (frame, part)
         };
         self.built.clear();
+    }
+
+    /// Whether `node` moves with time: it or a named solid it refers to, at any
+    /// depth, has `animate` steps. `memo` holds the answers for named solids. (The
+    /// graph is checked first: no cycle, and names nest at most `[limits] nesting`
+    /// deep, which bounds the recursion; unknown names were reported by the frame's
+    /// build.)
+    fn moves(&self, node: &'a NodeDef, memo: &mut HashMap<&'a str, bool>) -> bool {
+        if !node.animate.is_empty() {
+            return true;
+        }
+        crate::graph::references(node).any(|name| {
+            let key = name.get_ref().as_str();
+            if let Some(&known) = memo.get(key) {
+                return known;
+            }
+            let answer = self
+                .solids
+                .get(key)
+                .is_some_and(|def| self.moves(def.get_ref(), memo));
+            memo.insert(key, answer);
+            answer
+        })
     }
 
     /// Builds one node. `inherited` is the material of the nearest enclosing node that

@@ -128,9 +128,9 @@ fn own_levels(node: &NodeDef) -> usize {
 
 /// Checks the graph of `file`'s named solids and objects against `limits`: no cycle,
 /// no chain of names deeper than `limits.nesting`, and no more than
-/// `limits.primitives` primitives in all; returns how many there are. Unknown names
-/// are left to the build, which suggests a known one.
-pub(crate) fn check(file: &SceneFile, limits: Limits) -> Result<u64, BuildError> {
+/// `limits.primitives` primitives in all; returns how many each object expands to.
+/// Unknown names are left to the build, which suggests a known one.
+pub(crate) fn check(file: &SceneFile, limits: Limits) -> Result<Vec<u64>, BuildError> {
     let index: HashMap<&str, (&Spanned<String>, &Spanned<NodeDef>)> = file
         .solids
         .iter()
@@ -148,6 +148,7 @@ pub(crate) fn check(file: &SceneFile, limits: Limits) -> Result<u64, BuildError>
         return Err(err);
     }
     let mut total = 0u64;
+    let mut counts = Vec::with_capacity(file.objects.len());
     for object in &file.objects {
         // The walk above kept every chain of names within the nesting limit.
         let (primitives, _, depth) = sum(object.get_ref(), &state);
@@ -155,6 +156,7 @@ pub(crate) fn check(file: &SceneFile, limits: Limits) -> Result<u64, BuildError>
             return Err(too_deep_tree(object.span(), "this object", depth));
         }
         total = total.saturating_add(primitives);
+        counts.push(primitives);
         if total > limits.primitives {
             return Err(too_many(
                 object.span(),
@@ -164,7 +166,7 @@ pub(crate) fn check(file: &SceneFile, limits: Limits) -> Result<u64, BuildError>
             ));
         }
     }
-    Ok(total)
+    Ok(counts)
 }
 
 /// The primitive count, the nesting height of its references and the tree depth of

@@ -79,9 +79,10 @@ pub struct LoadedScene {
     /// Motion blur's time slices (`[animation] shutter`): the scene built at each
     /// instant of the frame's shutter, in time order, for
     /// [`rt_optics::Renderer::with_motion`]; empty without a shutter, or when no
-    /// solid has `animate` steps. Each holds its own placement of the objects and its
-    /// own BVH over them, sharing meshes (their triangles and BVHs) and images with
-    /// `scene`: the memory of a slice is that of the frame's solids above the meshes.
+    /// solid has `animate` steps. Each holds its own placement of the objects that
+    /// move and its own BVH over all objects, sharing the objects that do not move,
+    /// meshes (their triangles and BVHs) and images with `scene`: the memory of a
+    /// slice is that of the moving solids above their meshes, and of the top BVH.
     pub motion: Vec<Scene>,
     /// Image size and supersampling from the file's `[image]` table (or defaults).
     pub image: ImageSettings,

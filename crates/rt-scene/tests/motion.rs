@@ -305,3 +305,29 @@ fn slices_share_the_frames_meshes() {
         }
     }
 }
+
+/// An object that does not move (no `animate` steps in it or in a named solid it
+/// uses) is the frame's own in every slice; one that uses a moving named solid moves.
+#[test]
+fn objects_that_do_not_move_are_shared() {
+    let src = "version = 1\n\
+               [animation]\nshutter = [0, 1]\nmotion-samples = 3\n\
+               [solids.spinner]\ncuboid = { half-size = [1, 1, 1] }\n\
+               animate = [{ rotate-y = 30 }]\n\
+               [solids.still]\ncuboid = { half-size = [1, 1, 1] }\n\
+               [solids.pair]\ngroup = [\"still\", \"spinner\"]\n\
+               [[objects]]\nsolid = \"still\"\ntransform = [{ translate = [0, 0, -10] }]\n\
+               [[objects]]\nsolid = \"pair\"\ntransform = [{ translate = [3, 0, -10] }]\n";
+    let loaded = parse(src, "shared.toml").unwrap();
+    assert_eq!(loaded.motion.len(), 3);
+    let placed = |solid: &rt_geom::Solid| match solid {
+        rt_geom::Solid::Transformed(placed) => std::sync::Arc::as_ptr(placed),
+        other => panic!("not placed: {other:?}"),
+    };
+    let frame: Vec<_> = loaded.scene.geometry.solids().map(placed).collect();
+    for slice in &loaded.motion[1..] {
+        let ptrs: Vec<_> = slice.geometry.solids().map(placed).collect();
+        assert_eq!(ptrs[0], frame[0], "the still cube is shared");
+        assert_ne!(ptrs[1], frame[1], "the pair holds a spinning cube");
+    }
+}
