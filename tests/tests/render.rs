@@ -35,6 +35,10 @@ fn solid_gallery_snapshots() {
         ("textured", 128, 80, 1),
         // Motion blur: 16 instants of the shutter over 2 x 2 samples a pixel.
         ("motionblur", 120, 75, 2),
+        // Everything beyond the original's optics at once: visible sphere and area
+        // lights, a spot, tinted and rough glass, rough steel, highlights, emission,
+        // a gradient sky, motion blur and the filmic curve.
+        ("stilllife", 96, 60, 2),
     ] {
         let loaded = load_scene(name);
         let film = render(&loaded, w, h, aa);
