@@ -3,7 +3,10 @@
 //! patch matches a point light of the same power; the parallelogram light's soft
 //! light; `emission` seen but not sampled; invisible lights stay unseen.
 
-use rt_geom::{Aggregate, Hit, Plane, Shape, Solid};
+mod common;
+
+use common::surface;
+use rt_geom::{Aggregate, Plane, Shape, Solid};
 use rt_math::{DVec3, Ray};
 use rt_optics::sampling::spherical_fibonacci;
 use rt_optics::{Camera, Light, Material, Rgb, Scene, TraceOptions};
@@ -20,23 +23,6 @@ fn scene(solids: Vec<Solid>, materials: Vec<Material>, lights: Vec<Light>) -> Sc
     };
     scene.prepare_shadows();
     scene
-}
-
-/// A surface point at `point` with normal `normal`, as a hit of nothing.
-fn patch(point: DVec3, normal: DVec3) -> Hit {
-    Hit {
-        t: 1.0,
-        point,
-        normal,
-        entering: true,
-        tag: 0,
-        solid: rt_geom::NO_SOLID,
-        prim: rt_geom::NO_PRIM,
-        mesh: 0,
-        local: point,
-        local_normal: normal,
-        pair_gap: rt_geom::hit::NO_PAIR,
-    }
 }
 
 fn trace(scene: &Scene, from: DVec3, dir: DVec3) -> Rgb {
@@ -90,7 +76,7 @@ fn a_visible_sphere_light_shows_the_radiance_of_a_point_light_of_its_power() {
     // 400,000 directions, of which about 250 meet the ball) to 1.5%.
     let d = 10.0;
     let point_light = colour / (d * d);
-    let at = patch(DVec3::ZERO, DVec3::Z);
+    let at = surface(DVec3::ZERO, DVec3::Z);
     let sampled = s.direct_light(&at, &mut Vec::new());
     assert!(
         close(sampled, point_light, 1e-3),
@@ -185,7 +171,7 @@ fn an_area_light_shows_pi_c_over_a_and_lights_like_what_it_shows() {
     assert_eq!(trace(&s, DVec3::ZERO, DVec3::new(1.1, 0.0, 6.0)), Rgb::ZERO);
     // From behind it is not seen (and does not light).
     assert_eq!(trace(&s, DVec3::new(0.0, 0.0, 9.0), -DVec3::Z), Rgb::ZERO);
-    let behind = patch(DVec3::new(0.0, 0.0, 9.0), -DVec3::Z);
+    let behind = surface(DVec3::new(0.0, 0.0, 9.0), -DVec3::Z);
     assert_eq!(s.direct_light(&behind, &mut Vec::new()), Rgb::ZERO);
 
     // What a patch under it sees, integrated, matches the sampled light (256 CMJ
@@ -197,14 +183,14 @@ fn an_area_light_shows_pi_c_over_a_and_lights_like_what_it_shows() {
             DVec3::new(-0.3, 0.0, 1.0).normalize(),
         ),
     ] {
-        let sampled = s.direct_light(&patch(p, n), &mut Vec::new());
+        let sampled = s.direct_light(&surface(p, n), &mut Vec::new());
         let seen = seen_illumination(&s, p, n, 400_000);
         assert!(close(seen, sampled, 0.015), "at {p}: {seen} vs {sampled}");
     }
     // Far away on its axis it lights as a point light of its colour.
     let far = 400.0;
     let on_axis = s.direct_light(
-        &patch(DVec3::new(0.0, 0.0, 6.0 - far), DVec3::Z),
+        &surface(DVec3::new(0.0, 0.0, 6.0 - far), DVec3::Z),
         &mut Vec::new(),
     );
     assert!(close(on_axis, colour / (far * far), 1e-4), "{on_axis}");
@@ -233,7 +219,7 @@ fn an_area_light_casts_soft_shadows() {
     );
     let s = scene(vec![blocker], vec![Material::DEFAULT], vec![light]);
     let lit = |x: f64| {
-        s.direct_light(&patch(DVec3::new(x, 0.0, 0.0), DVec3::Y), &mut Vec::new())
+        s.direct_light(&surface(DVec3::new(x, 0.0, 0.0), DVec3::Y), &mut Vec::new())
             .x
     };
     let (umbra, penumbra, full) = (lit(-3.0), lit(0.0), lit(3.0));

@@ -3,6 +3,9 @@
 //! conservation, total internal reflection, nested media, shadow rules, directional
 //! and sphere lights, and the thin-lens camera.
 
+mod common;
+
+use common::surface;
 use proptest::prelude::*;
 use rt_geom::{Aggregate, Cuboid, Hit, Plane, Ring, SetOp, Shape, Solid, Sphere, Transform};
 use rt_math::{DVec2, DVec3, Ray};
@@ -65,22 +68,6 @@ fn bits(film: &Film) -> Vec<[u32; 3]> {
 }
 
 /// A surface record for a point on a surface, for asking about the light there.
-fn surface(point: DVec3, normal: DVec3) -> Hit {
-    Hit {
-        t: 1.0,
-        point,
-        normal,
-        entering: true,
-        tag: 0,
-        solid: rt_geom::NO_SOLID,
-        prim: rt_geom::NO_PRIM,
-        mesh: 0,
-        local: point,
-        local_normal: normal,
-        pair_gap: rt_geom::hit::NO_PAIR,
-    }
-}
-
 fn look_at(eye: DVec3, target: DVec3, vfov_degrees: f64) -> LookAt {
     LookAt {
         eye,

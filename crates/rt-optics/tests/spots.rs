@@ -2,6 +2,9 @@
 //! its falloff, the smooth step between, `cos^tightness` across, and a point light's
 //! falloff and shadow otherwise.
 
+mod common;
+
+use common::surface;
 use rt_geom::{Aggregate, Hit, Plane, Shape, Solid, Sphere};
 use rt_math::DVec3;
 use rt_optics::{Camera, Light, Material, Rgb, Scene, TraceOptions};
@@ -22,20 +25,7 @@ fn scene(solids: Vec<Solid>, lights: Vec<Light>) -> Scene {
 
 /// A point of the floor `y = 0`, facing up.
 fn floor_at(x: f64) -> Hit {
-    let point = DVec3::new(x, 0.0, 0.0);
-    Hit {
-        t: 1.0,
-        point,
-        normal: DVec3::Y,
-        entering: true,
-        tag: 0,
-        solid: rt_geom::NO_SOLID,
-        prim: rt_geom::NO_PRIM,
-        mesh: 0,
-        local: point,
-        local_normal: DVec3::Y,
-        pair_gap: rt_geom::hit::NO_PAIR,
-    }
+    surface(DVec3::new(x, 0.0, 0.0), DVec3::Y)
 }
 
 /// The floor point at `degrees` from the axis of a lamp 5 above the origin.
