@@ -20,7 +20,7 @@
 //! # Ok::<(), rt_optics::BuildError>(())
 //! ```
 
-use crate::{Camera, Environment, Light, Material, Rgb, Scene, TraceOptions};
+use crate::{Camera, Environment, Light, Lights, Material, Rgb, Scene, TraceOptions};
 use rt_geom::{Aggregate, Shape, Solid, SurfaceTag, Transform};
 use std::collections::HashMap;
 
@@ -261,14 +261,15 @@ impl SceneBuilder {
 
     /// The scene, with its objects in the order they were placed and its shadow
     /// culling prepared ([`Scene::prepare_shadows`]).
-    pub fn build(mut self) -> Scene {
-        if let Some(sky) = &self.environment {
-            self.lights.extend(sky.lights(self.sky_light_samples));
-        }
+    pub fn build(self) -> Scene {
+        let sky_lights = match &self.environment {
+            Some(sky) => sky.lights(self.sky_light_samples),
+            None => Vec::new(),
+        };
         let mut scene = Scene {
             geometry: Aggregate::new(self.objects),
             materials: self.materials,
-            lights: self.lights.into(),
+            lights: Lights::from(self.lights).with_sky(sky_lights),
             background: self.background,
             environment: self.environment,
             camera: self.camera,

@@ -113,10 +113,17 @@ pub enum Light {
 /// ([`Light::seen_at`]), so that a scene without visible lights spends nothing on
 /// looking for them. Reads as a slice of [`Light`]; built from a `Vec` (`.into()`)
 /// or by [`Lights::push`], which keep the summary right.
+///
+/// The lights of a sky (`Environment::lights`) come last, added by
+/// [`Lights::with_sky`]: they light matte surfaces like any directional light, but
+/// cast no Blinn-Phong highlight, since a sky has no point to show one of (its
+/// reflection is the mirror's to show); `K` of them would leave `K` spots.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Lights {
     list: Vec<Light>,
     any_visible: bool,
+    /// The number of the first sky light (the count of lights if there is none).
+    first_sky: usize,
 }
 
 impl Lights {
@@ -125,10 +132,24 @@ impl Lights {
         Self::default()
     }
 
-    /// Adds a light at the end.
+    /// Adds a light at the end, before any sky lights.
     pub fn push(&mut self, light: Light) {
         self.any_visible |= light.is_visible();
-        self.list.push(light);
+        self.list.insert(self.first_sky, light);
+        self.first_sky += 1;
+    }
+
+    /// These lights followed by a sky's lights (see the type's docs).
+    pub fn with_sky(mut self, sky: Vec<Light>) -> Self {
+        self.any_visible |= sky.iter().any(Light::is_visible);
+        self.list.extend(sky);
+        self
+    }
+
+    /// The number of the first sky light: lights from it on cast no highlight.
+    #[inline]
+    pub fn first_sky(&self) -> usize {
+        self.first_sky
     }
 
     /// True if some light is visible.
@@ -141,7 +162,12 @@ impl Lights {
 impl From<Vec<Light>> for Lights {
     fn from(list: Vec<Light>) -> Self {
         let any_visible = list.iter().any(Light::is_visible);
-        Self { list, any_visible }
+        let first_sky = list.len();
+        Self {
+            list,
+            any_visible,
+            first_sky,
+        }
     }
 }
 

@@ -1018,6 +1018,8 @@ impl Scene {
         };
         let mut sum = Rgb::ZERO;
         let mut highlight = Rgb::ZERO;
+        // Sky lights cast no highlight (see `Lights`).
+        let sky_from = self.lights.first_sky();
         for (k, light) in self.lights.iter().enumerate() {
             match *light {
                 Light::Point { position, colour } => {
@@ -1055,7 +1057,9 @@ impl Scene {
                     let vis = self.transmittance(&shadow, from, f64::INFINITY, scratch);
                     if vis > 0.0 {
                         sum += colour * (cos * vis);
-                        highlight += colour * (vis * blinn(to_light));
+                        if k < sky_from {
+                            highlight += colour * (vis * blinn(to_light));
+                        }
                     }
                 }
                 Light::Sphere {

@@ -355,3 +355,44 @@ fn the_sky_light_is_shadowed_by_what_hides_the_sky() {
     let far = floor_at(&s, 50.0, 0.0);
     assert!(far.x > got.x && far.x > 0.99 * radiance.x, "{far}");
 }
+
+/// The sky's lights light a surface with a highlight as they light it without one,
+/// and add no highlight (a sky has no point to show; K of them would leave K
+/// spots), while a directional light of the scene's own still casts one.
+#[test]
+fn sky_lights_cast_no_highlight_but_the_scene_s_own_lights_do() {
+    let sky = Environment::uniform(Rgb::splat(0.5));
+    let plain = Material::matte(Rgb::splat(0.5));
+    let shiny = plain.clone().with_highlight(Rgb::splat(0.8), 20.0);
+    let sun = Light::Directional {
+        direction: DVec3::new(1.0, -1.0, 0.0),
+        colour: Rgb::ONE,
+    };
+    let build = |material: Material, own: Vec<Light>| {
+        let mut b = SceneBuilder::new();
+        b.material("m", material).expect("a new name");
+        b.shape(
+            "floor",
+            Shape::Plane(Plane::through(DVec3::ZERO, DVec3::Y)),
+            "m",
+        )
+        .expect("a new name");
+        b.object("floor").expect("declared");
+        for light in own {
+            b.light(light);
+        }
+        b.environment(sky.clone(), 64);
+        b.build()
+    };
+    // Seen from the mirror direction of the sun, where its highlight peaks.
+    let ray = Ray::new(DVec3::new(1.0, 1.0, 0.0), DVec3::new(-1.0, -1.0, 0.0));
+    let seen = |s: &Scene| s.trace(&ray, Rgb::ONE, &mut Vec::new());
+    let (sky_plain, sky_shiny) = (build(plain.clone(), vec![]), build(shiny.clone(), vec![]));
+    assert_eq!(sky_shiny.lights.first_sky(), 0);
+    assert_eq!(seen(&sky_plain), seen(&sky_shiny));
+    let (sun_plain, sun_shiny) = (build(plain, vec![sun]), build(shiny, vec![sun]));
+    assert_eq!(sun_shiny.lights.first_sky(), 1);
+    let gain = seen(&sun_shiny) - seen(&sun_plain);
+    // The sun's highlight peak: specular * colour, with no falloff.
+    assert!(close(gain, Rgb::splat(0.8), 1e-9), "{gain}");
+}

@@ -280,12 +280,13 @@ pub(crate) fn build(file: &SceneFile, context: &Context<'_>) -> Result<LoadedSce
     let shutter = shutter.filter(|_| animated);
     let slice_count = shutter.map_or(0, |s| s.slices());
     check_animation_work(file, context.frame, slice_count)?;
-    let mut lights = file.lights.iter().map(light).collect::<Result<Vec<_>>>()?;
+    let lights = file.lights.iter().map(light).collect::<Result<Vec<_>>>()?;
     check_shadow_rays(file, &lights)?;
+    let mut sky_lights = Vec::new();
     let environment = match &file.sky {
         Some(def) => {
-            let (sky, sky_lights) = sky::sky(def, file.render.as_ref(), &lights, context.bases)?;
-            lights.extend(sky_lights);
+            let (sky, lights) = sky::sky(def, file.render.as_ref(), &lights, context.bases)?;
+            sky_lights = lights;
             Some(sky)
         }
         None => None,
@@ -329,7 +330,7 @@ pub(crate) fn build(file: &SceneFile, context: &Context<'_>) -> Result<LoadedSce
         }
         slices.push(slice);
     }
-    let lights: rt_optics::Lights = lights.into();
+    let lights = rt_optics::Lights::from(lights).with_sky(sky_lights);
     let assemble = |solids: Vec<Solid>, materials: Vec<Material>| {
         let mut scene = Scene {
             geometry: Aggregate::new(solids),
