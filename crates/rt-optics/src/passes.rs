@@ -6,7 +6,8 @@
 //! their first surface:
 //!
 //! - **albedo**: the first surface's colour, averaged over the pixel's `aa²` samples
-//!   ([`Surface::albedo`]);
+//!   ([`Surface::albedo`]); a sample that meets nothing counts the colour it sees
+//!   ([`crate::Scene::escaped`]: the sky, or the background), clamped to `0..=1`;
 //! - **normal**: its outward shading normal in world space, averaged over the samples
 //!   and not renormalised (what denoisers such as Intel Open Image Denoise take);
 //! - **depth**: the distance from the ray's origin to the surface along the probe

@@ -513,7 +513,6 @@ impl<'a> Renderer<'a> {
         let mut scratch = Vec::new();
         let aa = self.image.aa.max(1);
         let probe_at = probe_index(aa);
-        let background = self.scene.background;
         let coords = (tile.y..tile.y + tile.height)
             .flat_map(|y| (tile.x..tile.x + tile.width).map(move |x| (x, y)));
         for (slot, (x, y)) in out.iter_mut().zip(coords) {
@@ -522,9 +521,14 @@ impl<'a> Renderer<'a> {
             for j in 0..aa {
                 for i in 0..aa {
                     let ray = self.camera_ray(x, y, i, j);
-                    let surface = self
-                        .scene_at(x, y, j * aa + i)
-                        .first_surface(&ray, &mut scratch);
+                    let scene = self.scene_at(x, y, j * aa + i);
+                    let surface = scene.first_surface(&ray, &mut scratch);
+                    // A ray that escapes takes the sky's colour (or the background)
+                    // as its albedo.
+                    let background = match surface {
+                        Some(_) => Rgb::ZERO,
+                        None => scene.escaped(ray.dir),
+                    };
                     sum.add(surface.as_ref(), background);
                     if (i, j) == probe_at {
                         probe = surface;

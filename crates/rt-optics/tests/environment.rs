@@ -396,3 +396,31 @@ fn sky_lights_cast_no_highlight_but_the_scene_s_own_lights_do() {
     // The sun's highlight peak: specular * colour, with no falloff.
     assert!(close(gain, Rgb::splat(0.8), 1e-9), "{gain}");
 }
+
+/// The albedo pass of a ray that escapes is the sky's colour there (clamped), not
+/// the unused background.
+#[test]
+fn the_albedo_pass_sees_the_sky() {
+    let sky = gradient();
+    let mut s = scene(vec![], vec![], sky.clone());
+    s.background = Rgb::new(1.0, 0.0, 1.0);
+    s.camera = Camera::Zoom { zoom: 1.0 };
+    let renderer = rt_optics::Renderer::new(&s, rt_optics::ImageSettings::new(4, 4, 1));
+    let tile = rt_optics::Tile {
+        x: 0,
+        y: 0,
+        width: 4,
+        height: 4,
+    };
+    let mut out = vec![rt_optics::PassPixel::default(); 16];
+    renderer.render_passes(tile, &mut out);
+    let ray = s.camera.ray(1.5, 0.5, 4, 4);
+    let expected = sky.radiance(ray.dir).clamp(Rgb::ZERO, Rgb::ONE);
+    let got = out[1].albedo;
+    for c in 0..3 {
+        assert!(
+            (f64::from(got[c]) - expected[c]).abs() < 1e-6,
+            "{got:?} vs {expected}"
+        );
+    }
+}
