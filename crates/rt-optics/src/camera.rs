@@ -53,17 +53,123 @@ pub struct ThinLens {
 }
 
 impl LookAt {
-    /// The pinhole ray's direction through film position `(fx, fy)` (its component
-    /// along the view direction is 1), and the camera's unit right and up vectors.
-    fn direction(&self, fx: f64, fy: f64, w: f64, h: f64) -> (DVec3, DVec3, DVec3) {
+    /// The camera's frame: unit forward, right and up vectors and the tangent of
+    /// half the vertical field of view, which every ray of the camera shares.
+    fn basis(&self) -> Basis {
         let forward = (self.target - self.eye).normalize();
         let right = forward.cross(self.up).normalize();
         let up = right.cross(forward);
         let half_h = (0.5 * self.vfov_degrees.to_radians()).tan();
-        let x = (2.0 * fx / w - 1.0) * half_h * (w / h);
-        let y = (1.0 - 2.0 * fy / h) * half_h;
-        (forward + x * right + y * up, right, up)
+        Basis {
+            forward,
+            right,
+            up,
+            half_h,
+        }
     }
+
+    /// The pinhole ray's direction through film position `(fx, fy)` (its component
+    /// along the view direction is 1), and the camera's unit right and up vectors.
+    fn direction(&self, fx: f64, fy: f64, w: f64, h: f64) -> (DVec3, DVec3, DVec3) {
+        self.basis().direction(fx, fy, w, h)
+    }
+}
+
+/// What every ray of a look-at camera shares ([`LookAt::basis`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Basis {
+    forward: DVec3,
+    right: DVec3,
+    up: DVec3,
+    half_h: f64,
+}
+
+impl Basis {
+    /// [`LookAt::direction`] in this frame: the same arithmetic in the same order,
+    /// so the same bits.
+    #[inline]
+    fn direction(&self, fx: f64, fy: f64, w: f64, h: f64) -> (DVec3, DVec3, DVec3) {
+        let x = (2.0 * fx / w - 1.0) * self.half_h * (w / h);
+        let y = (1.0 - 2.0 * fy / h) * self.half_h;
+        (
+            self.forward + x * self.right + y * self.up,
+            self.right,
+            self.up,
+        )
+    }
+}
+
+/// A camera with what all its rays share worked out once for an image size (the
+/// look-at camera's frame and field of view: two normalisations, two cross products
+/// and a tangent a ray), giving exactly the rays of [`Camera::ray`] and
+/// [`Camera::ray_through_lens`], faster. The renderer makes one per render.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CameraRays {
+    camera: Camera,
+    basis: Option<Basis>,
+    width: u32,
+    height: u32,
+}
+
+impl CameraRays {
+    /// The rays of `camera` for a `width` x `height` image.
+    pub fn new(camera: &Camera, width: u32, height: u32) -> Self {
+        let basis = match camera {
+            Camera::Zoom { .. } => None,
+            Camera::LookAt(c) | Camera::ThinLens(ThinLens { view: c, .. }) => Some(c.basis()),
+        };
+        Self {
+            camera: *camera,
+            basis,
+            width,
+            height,
+        }
+    }
+
+    /// [`Camera::ray`] for this image size: the same ray, bit for bit.
+    #[inline]
+    pub fn ray(&self, fx: f64, fy: f64) -> Ray {
+        match (&self.camera, &self.basis) {
+            (Camera::LookAt(c) | Camera::ThinLens(ThinLens { view: c, .. }), Some(b)) => {
+                let (w, h) = (f64::from(self.width), f64::from(self.height));
+                Ray::new(c.eye, b.direction(fx, fy, w, h).0)
+            }
+            (camera, _) => camera.ray(fx, fy, self.width, self.height),
+        }
+    }
+
+    /// [`Camera::ray_through_lens`] for this image size: the same ray, bit for bit.
+    #[inline]
+    pub fn ray_through_lens(&self, fx: f64, fy: f64, lens: DVec2) -> Ray {
+        match (&self.camera, &self.basis) {
+            (Camera::ThinLens(c), Some(b)) if c.aperture_radius != 0.0 => {
+                let (w, h) = (f64::from(self.width), f64::from(self.height));
+                lens_ray(c, b.direction(fx, fy, w, h), lens)
+            }
+            _ => self.ray(fx, fy),
+        }
+    }
+
+    /// [`Camera::corner_ray`] for this image size: the same ray, bit for bit.
+    #[inline]
+    pub fn corner_ray(&self, si: u64, sj: u64, aa: u32) -> Ray {
+        match self.camera {
+            Camera::Zoom { .. } => self.camera.corner_ray(si, sj, self.width, self.height, aa),
+            _ => {
+                let step = f64::from(aa.max(1));
+                self.ray(si as f64 / step, sj as f64 / step)
+            }
+        }
+    }
+}
+
+/// The thin-lens ray through lens position `lens` for the pinhole direction `dir`
+/// with the camera's `right` and `up` vectors (see [`ThinLens`]).
+#[inline]
+fn lens_ray(c: &ThinLens, (dir, right, up): (DVec3, DVec3, DVec3), lens: DVec2) -> Ray {
+    let focus = c.view.eye + c.focus_distance * dir;
+    let origin = c.view.eye + c.aperture_radius * (lens.x * right + lens.y * up);
+    Ray::new(origin, focus - origin)
 }
 
 impl Camera {
@@ -94,10 +200,7 @@ impl Camera {
         match self {
             Camera::ThinLens(c) if c.aperture_radius != 0.0 => {
                 let (w, h) = (f64::from(width), f64::from(height));
-                let (dir, right, up) = c.view.direction(fx, fy, w, h);
-                let focus = c.view.eye + c.focus_distance * dir;
-                let origin = c.view.eye + c.aperture_radius * (lens.x * right + lens.y * up);
-                Ray::new(origin, focus - origin)
+                lens_ray(c, c.view.direction(fx, fy, w, h), lens)
             }
             _ => self.ray(fx, fy, width, height),
         }
@@ -145,6 +248,44 @@ impl Camera {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The shared-frame rays are the camera's own, bit for bit, for every kind.
+    #[test]
+    fn camera_rays_are_the_camera_s_rays() {
+        let view = LookAt {
+            eye: DVec3::new(1.0, 2.0, 3.0),
+            target: DVec3::new(-0.3, 0.1, -4.0),
+            up: DVec3::new(0.1, 1.0, 0.0),
+            vfov_degrees: 47.0,
+        };
+        let cameras = [
+            Camera::Zoom { zoom: 1.3 },
+            Camera::LookAt(view),
+            Camera::ThinLens(ThinLens {
+                view,
+                aperture_radius: 0.2,
+                focus_distance: 5.5,
+            }),
+        ];
+        let (w, h) = (37, 23);
+        for camera in cameras {
+            let rays = CameraRays::new(&camera, w, h);
+            for (fx, fy) in [(0.5, 0.5), (18.25, 11.75), (36.9, 0.1)] {
+                assert_eq!(rays.ray(fx, fy), camera.ray(fx, fy, w, h));
+                let lens = DVec2::new(0.3, -0.6);
+                assert_eq!(
+                    rays.ray_through_lens(fx, fy, lens),
+                    camera.ray_through_lens(fx, fy, lens, w, h)
+                );
+            }
+            for (si, sj) in [(0, 0), (55, 31), (110, 68)] {
+                assert_eq!(
+                    rays.corner_ray(si, sj, 3),
+                    camera.corner_ray(si, sj, w, h, 3)
+                );
+            }
+        }
+    }
 
     #[test]
     fn zoom_camera_spans_the_smaller_dimension() {

@@ -45,7 +45,7 @@ pub mod texture;
 pub mod tonemap;
 
 pub use builder::{BuildError, SceneBuilder};
-pub use camera::{Camera, LookAt, ThinLens};
+pub use camera::{Camera, CameraRays, LookAt, ThinLens};
 pub use compat::{Compat, TIE_TOLERANCE};
 pub use environment::Environment;
 pub use film::{Film, Tile};

@@ -36,7 +36,7 @@
 
 use crate::passes::PassSum;
 use crate::sampling::{lens_sample, sample_seed, time_slice};
-use crate::{Compat, Film, PassPixel, Rgb, Scene, Tile};
+use crate::{CameraRays, Compat, Film, PassPixel, Rgb, Scene, Tile};
 use rt_geom::Hit;
 use rt_math::Ray;
 
@@ -90,6 +90,9 @@ pub struct Renderer<'a> {
     /// Motion blur: the scene's geometry at each instant of the shutter; empty
     /// without motion blur.
     motion: &'a [Scene],
+    /// The scene camera's rays for the image size, with what they share worked
+    /// out once.
+    rays: CameraRays,
 }
 
 impl<'a> Renderer<'a> {
@@ -99,6 +102,7 @@ impl<'a> Renderer<'a> {
             scene,
             image,
             motion: &[],
+            rays: CameraRays::new(&scene.camera, image.width, image.height),
         }
     }
 
@@ -274,19 +278,15 @@ impl<'a> Renderer<'a> {
     /// + i, aa)` with an aperture).
     #[inline]
     fn rt_ray(&self, x: u32, y: u32, i: u32, j: u32) -> Ray {
-        let ImageSettings {
-            width, height, aa, ..
-        } = self.image;
-        let aa = aa.max(1);
+        let aa = self.image.aa.max(1);
         let step = 1.0 / f64::from(aa);
         let fy = f64::from(y) + (f64::from(j) + 0.5) * step;
         let fx = f64::from(x) + (f64::from(i) + 0.5) * step;
-        let camera = &self.scene.camera;
-        if camera.has_aperture() {
+        if self.scene.camera.has_aperture() {
             let uv = lens_sample(x, y, j * aa + i, aa);
-            camera.ray_through_lens(fx, fy, uv, width, height)
+            self.rays.ray_through_lens(fx, fy, uv)
         } else {
-            camera.ray(fx, fy, width, height)
+            self.rays.ray(fx, fy)
         }
     }
 
@@ -390,21 +390,18 @@ impl<'a> Renderer<'a> {
     // of that path (with and without motion blur) made it look too large to inline.
     #[inline(always)]
     fn original_ray(&self, si: u64, sj: u64) -> Ray {
-        let ImageSettings {
-            width, height, aa, ..
-        } = self.image;
-        let aa = aa.max(1);
-        let camera = &self.scene.camera;
-        if camera.has_aperture() {
+        let aa = self.image.aa.max(1);
+        if self.scene.camera.has_aperture() {
             let step = f64::from(aa);
             let big = u64::from(aa);
             // Pixel and sub-pixel of the sample (in range: `si < width aa`).
             let (x, i) = ((si / big) as u32, (si % big) as u32);
             let (y, j) = ((sj / big) as u32, (sj % big) as u32);
             let uv = lens_sample(x, y, j * aa + i, aa);
-            camera.ray_through_lens(si as f64 / step, sj as f64 / step, uv, width, height)
+            self.rays
+                .ray_through_lens(si as f64 / step, sj as f64 / step, uv)
         } else {
-            camera.corner_ray(si, sj, width, height, aa)
+            self.rays.corner_ray(si, sj, aa)
         }
     }
 

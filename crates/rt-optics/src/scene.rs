@@ -1209,6 +1209,20 @@ impl Scene {
                 if blocked { 0.0 } else { 1.0 }
             }
             ShadowRule::Transparent => {
+                // Most shadow rays meet nothing at all: an any-hit query, which
+                // stops at the first crossing and builds no hit record, settles
+                // them; only a blocked ray has its crossings found one by one.
+                let blocked = match light {
+                    Some(k) => self
+                        .geometry
+                        .any_hit_to_light(shadow, from, k, 0.0, t_max, scratch),
+                    None => self
+                        .geometry
+                        .any_hit_from(shadow, from, 0.0, t_max, scratch),
+                };
+                if !blocked {
+                    return 1.0;
+                }
                 let mut factor = 1.0;
                 let mut t_min = 0.0;
                 // The solids that may block this light from here: the same for every

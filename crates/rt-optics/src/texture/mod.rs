@@ -132,7 +132,15 @@ impl Checker3d {
     #[inline]
     pub fn colour_at(&self, local: DVec3, normal: DVec3) -> Rgb {
         let p = local - (Self::INWARD_STEP * self.size) * normal;
-        let cell = (p / self.size).floor();
+        let q = p / self.size;
+        // The common case in integers: the same parity as the sum below (three
+        // floors under 2^50 add exactly in f64 too), without libm's `floor` and
+        // `fmod`, which baseline x86-64 calls rather than inlines.
+        if let (Some(x), Some(y), Some(z)) = (small_floor(q.x), small_floor(q.y), small_floor(q.z))
+        {
+            return if (x + y + z) & 1 == 0 { self.a } else { self.b };
+        }
+        let cell = q.floor();
         // Integers below 2^53 add exactly in f64, and parity survives the sum.
         let sum = cell.x + cell.y + cell.z;
         if sum.rem_euclid(2.0) == 0.0 {
@@ -143,9 +151,80 @@ impl Checker3d {
     }
 }
 
+/// `x.floor()` as an integer where `|x| < 2^50` (`None` elsewhere, and for NaN): the
+/// truncation, one less where truncating rounded up.
+#[inline]
+fn small_floor(x: f64) -> Option<i64> {
+    const LIMIT: f64 = (1u64 << 50) as f64;
+    if x.abs() < LIMIT {
+        let t = x as i64;
+        Some(if t as f64 > x { t - 1 } else { t })
+    } else {
+        None
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn small_floor_is_floor_below_its_limit() {
+        for x in [
+            0.0,
+            -0.0,
+            0.5,
+            -0.5,
+            1.0,
+            -1.0,
+            2.999_999,
+            -2.000_001,
+            1e15,
+            -1e15 - 0.5,
+            1.125e15,
+            f64::MIN_POSITIVE,
+            -f64::MIN_POSITIVE,
+        ] {
+            assert_eq!(small_floor(x), Some(x.floor() as i64), "{x}");
+        }
+        for x in [2e15, -2e15, f64::INFINITY, f64::NAN] {
+            assert_eq!(small_floor(x), None, "{x}");
+        }
+    }
+
+    #[test]
+    fn the_checker_s_integer_parity_is_the_float_one() {
+        let t = Checker3d {
+            size: 0.37,
+            a: Rgb::X,
+            b: Rgb::Y,
+        };
+        let float_parity = |p: DVec3, n: DVec3| {
+            let q = (p - (Checker3d::INWARD_STEP * t.size) * n) / t.size;
+            let c = q.floor();
+            if (c.x + c.y + c.z).rem_euclid(2.0) == 0.0 {
+                t.a
+            } else {
+                t.b
+            }
+        };
+        let mut k = 0u32;
+        for i in -40..40 {
+            for j in -7..7 {
+                k += 1;
+                let p = DVec3::new(
+                    f64::from(i) * 0.1234,
+                    f64::from(j) * 0.37,
+                    f64::from(k % 13) * -0.05,
+                );
+                let n = DVec3::new(0.0, 1.0, 0.0);
+                assert_eq!(t.colour_at(p, n), float_parity(p, n), "{p}");
+            }
+        }
+        // Far out, the float path: the same answer as before.
+        let far = DVec3::new(1e300, -3.0, 0.2);
+        assert_eq!(t.colour_at(far, DVec3::Y), float_parity(far, DVec3::Y));
+    }
 
     #[test]
     fn plane_coordinates_make_a_right_handed_frame() {
