@@ -1170,9 +1170,10 @@ impl Scene {
 
     /// The fraction of light that travels along `shadow` for `0 < t < t_max`
     /// unblocked, by the scene's [`ShadowRule`]: 0 or 1 for the opaque rule (an any-hit
-    /// query); for the transparent rule, the product of the transparencies of every
-    /// surface crossed, found hit by hit along the same ray (each query starts at the
-    /// last hit's `t`, so it always moves on and ends). `from` is where the shadow ray
+    /// query); for the transparent rule, 1 if an any-hit query finds nothing, else
+    /// the product of the transparencies of every surface crossed, found hit by hit
+    /// along the same ray (each query starts at the last hit's `t`, so it always
+    /// moves on and ends). `from` is where the shadow ray
     /// starts ([`Departure::ANYWHERE`] if not on a surface).
     pub fn transmittance(
         &self,
