@@ -1170,10 +1170,12 @@ impl Scene {
 
     /// The fraction of light that travels along `shadow` for `0 < t < t_max`
     /// unblocked, by the scene's [`ShadowRule`]: 0 or 1 for the opaque rule (an any-hit
-    /// query); for the transparent rule, 1 if an any-hit query finds nothing, else
-    /// the product of the transparencies of every surface crossed, found hit by hit
-    /// along the same ray (each query starts at the last hit's `t`, so it always
-    /// moves on and ends). `from` is where the shadow ray
+    /// query); for the transparent rule, the product of the transparencies of every
+    /// surface crossed, found hit by hit along the same ray (each query starts at the
+    /// last hit's `t`, so it always moves on and ends). (An any-hit query first, to
+    /// settle the rays that meet nothing, was measured: 2-3.5% fewer instructions
+    /// where most shadow rays are free, 2.3% more on the peer bunny, whose floor's
+    /// shadow rays mostly meet the opaque bunny and were then traced twice.) `from` is where the shadow ray
     /// starts ([`Departure::ANYWHERE`] if not on a surface).
     pub fn transmittance(
         &self,
@@ -1210,20 +1212,6 @@ impl Scene {
                 if blocked { 0.0 } else { 1.0 }
             }
             ShadowRule::Transparent => {
-                // Most shadow rays meet nothing at all: an any-hit query, which
-                // stops at the first crossing and builds no hit record, settles
-                // them; only a blocked ray has its crossings found one by one.
-                let blocked = match light {
-                    Some(k) => self
-                        .geometry
-                        .any_hit_to_light(shadow, from, k, 0.0, t_max, scratch),
-                    None => self
-                        .geometry
-                        .any_hit_from(shadow, from, 0.0, t_max, scratch),
-                };
-                if !blocked {
-                    return 1.0;
-                }
                 let mut factor = 1.0;
                 let mut t_min = 0.0;
                 // The solids that may block this light from here: the same for every
