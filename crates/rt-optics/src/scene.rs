@@ -925,28 +925,10 @@ impl Scene {
                         sum += colour * (4.0 / f64::from(samples) * w);
                     }
                 }
-                Light::Area {
-                    corner,
-                    edge_u,
-                    edge_v,
-                    colour,
-                    samples_u,
-                    samples_v,
-                    ..
-                } => {
-                    let w = self.area_terms(
-                        hit,
-                        k,
-                        corner,
-                        edge_u,
-                        edge_v,
-                        samples_u,
-                        samples_v,
-                        scratch,
-                        |_| 0.0,
-                    );
-                    if w.0 > 0.0 {
-                        sum += colour * w.0;
+                Light::Area { colour, .. } => {
+                    let (w, _) = self.area_terms(hit, k, light, scratch, |_| 0.0);
+                    if w > 0.0 {
+                        sum += colour * w;
                     }
                 }
             }
@@ -954,28 +936,34 @@ impl Scene {
         sum
     }
 
-    /// What a parallelogram light (number `light`, with the fields of
-    /// [`Light::Area`]) gives `hit`: the matte weight `(1 / N) Σ cos θs cos θp / d²`
+    /// What `light`, a parallelogram light ([`Light::Area`], light number `k`; any
+    /// other kind gives nothing), gives `hit`: the matte weight `(1 / N) Σ cos θs cos θp / d²`
     /// times each sample's shadow factor over its `N` sample points (the area form
     /// of the irradiance integral, pbrt-v4 4.2, with the points as equal-area nodes
     /// and the radiance of [`Light::radiance`]), and the same sum with `cos θp`
     /// replaced by `highlight(to_light)` of each sample's unit direction. Samples
     /// the panel does not shine towards cost no shadow ray, and nor does a point
     /// behind the panel's plane.
-    #[allow(clippy::too_many_arguments)]
     #[inline]
     fn area_terms(
         &self,
         hit: &Hit,
-        light: usize,
-        corner: DVec3,
-        edge_u: DVec3,
-        edge_v: DVec3,
-        samples_u: u32,
-        samples_v: u32,
+        k: usize,
+        light: &Light,
         scratch: &mut Vec<Hit>,
         highlight: impl Fn(DVec3) -> f64,
     ) -> (f64, f64) {
+        let Light::Area {
+            corner,
+            edge_u,
+            edge_v,
+            samples_u,
+            samples_v,
+            ..
+        } = *light
+        else {
+            return (0.0, 0.0);
+        };
         let normal = edge_u.cross(edge_v).normalize_or_zero();
         if !(normal.dot(hit.point - corner) > 0.0) {
             return (0.0, 0.0);
@@ -989,7 +977,7 @@ impl Scene {
             if !(cos_s > 0.0) {
                 continue;
             }
-            if let Some(t) = self.point_terms(hit, s, light, scratch) {
+            if let Some(t) = self.point_terms(hit, s, k, scratch) {
                 w += cos_s * t.irradiance;
                 h += cos_s * t.unblocked * highlight(t.to_light);
             }
@@ -1094,18 +1082,8 @@ impl Scene {
                         highlight += colour * (4.0 / f64::from(samples) * h);
                     }
                 }
-                Light::Area {
-                    corner,
-                    edge_u,
-                    edge_v,
-                    colour,
-                    samples_u,
-                    samples_v,
-                    ..
-                } => {
-                    let (w, h) = self.area_terms(
-                        hit, k, corner, edge_u, edge_v, samples_u, samples_v, scratch, blinn,
-                    );
+                Light::Area { colour, .. } => {
+                    let (w, h) = self.area_terms(hit, k, light, scratch, blinn);
                     if w > 0.0 {
                         sum += colour * w;
                         highlight += colour * h;
