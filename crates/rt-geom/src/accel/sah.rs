@@ -444,20 +444,25 @@ impl Builder<'_> {
         let lo = run.centroids.min;
         // Bins accumulate as `Vec3A` pairs (`minps`/`maxps` a box where `Box32::grow`
         // takes six scalar selects), with the same bits: `b.min(acc)` keeps `acc`
-        // where the two are equal, as `grow`'s `if b < acc` does.
+        // where the two are equal, as `grow`'s `if b < acc` does. A centroid's three
+        // bins are found together ([`bins_of`]); an axis with no extent, whose bins
+        // the sweep below skips, maps everything to its bin 0 rather than being
+        // tested for in the loop.
+        let lo3 = Vec3A::from(lo);
+        let scale3 = Vec3A::from(std::array::from_fn(|a| {
+            if extent[a] > 0.0 { scale[a] } else { 0.0 }
+        }));
         let bin_chunk = |prims: &[Prim]| {
             let mut acc = [[(Vec3A::INFINITY, Vec3A::NEG_INFINITY, 0u32); BINS]; 3];
             for p in prims {
                 let b = &p.bounds;
                 let (min, max) = (Vec3A::from(b.min), Vec3A::from(b.max));
-                let c = (min + max).to_array();
-                for a in 0..3 {
-                    if extent[a] > 0.0 {
-                        let bin = &mut acc[a][bin_of(c[a], lo[a], scale[a])];
-                        bin.0 = min.min(bin.0);
-                        bin.1 = max.max(bin.1);
-                        bin.2 += 1;
-                    }
+                let bins = bins_of(min + max, lo3, scale3);
+                for (axis, bin) in acc.iter_mut().zip(bins) {
+                    let bin = &mut axis[bin];
+                    bin.0 = min.min(bin.0);
+                    bin.1 = max.max(bin.1);
+                    bin.2 += 1;
                 }
             }
             acc.map(|axis| {
@@ -577,6 +582,26 @@ fn bin_of(c: f32, lo: f32, scale: f32) -> usize {
     (((c - lo) * scale) as i32).clamp(0, BINS as i32 - 1) as usize
 }
 
+/// The bins of a centroid `c` along the three axes: [`bin_of`] of each coordinate,
+/// the same bins, with vector operations on all three at once. The product is
+/// clamped to `[0, BINS - 1]` before it is truncated rather than after (the same bin
+/// for every input, NaN included: `maxps` gives its second operand, `0`, for a
+/// NaN), and the truncation of a value in that range is its floor: the nearest
+/// integer (adding and taking away `2^23` rounds to it, exactly), less one where that
+/// is above the value. The integer is then read from the bits of `floor + 2^23`.
+#[inline(always)]
+fn bins_of(c: Vec3A, lo: Vec3A, scale: Vec3A) -> [usize; 3] {
+    const MAGIC: f32 = 8_388_608.0; // 2^23
+    let x = ((c - lo) * scale)
+        .max(Vec3A::ZERO)
+        .min(Vec3A::splat((BINS - 1) as f32));
+    let nearest = (x + Vec3A::splat(MAGIC)) - Vec3A::splat(MAGIC);
+    let floor = nearest - Vec3A::select(nearest.cmpgt(x), Vec3A::ONE, Vec3A::ZERO);
+    (floor + Vec3A::splat(MAGIC))
+        .to_array()
+        .map(|v| (v.to_bits() - MAGIC.to_bits()) as usize)
+}
+
 /// Moves the primitives of `run` for which `left` holds to its front; returns the two
 /// runs, with their bounds (found on the way).
 fn partition(prims: &mut [Prim], run: Run, left: impl Fn(&Prim) -> bool) -> (Run, Run) {
@@ -664,6 +689,37 @@ mod tests {
         xs.extend([15.999_999, 16.0, 2.0f32.powi(31), 2.0f32.powi(40)]);
         for x in xs {
             assert_eq!(bin_of(x, 0.0, 1.0), usize_bin(x), "{x}");
+        }
+    }
+
+    #[test]
+    fn the_three_bins_at_once_are_the_bins_one_by_one() {
+        let mut xs = vec![
+            f32::NAN,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            -0.0,
+            0.0,
+            1e30,
+            -1e30,
+            f32::MIN_POSITIVE,
+            1e-40,
+        ];
+        // Every multiple of 1/64 across the bins and past both ends, and the floats
+        // on either side of each whole number (where truncation and rounding part).
+        xs.extend((-400..1400).map(|k| k as f32 / 64.0));
+        for k in 0..=16 {
+            let x = k as f32;
+            xs.extend([x.next_down(), x, x.next_up(), x + 0.5]);
+        }
+        xs.extend([15.999_999, 16.0, 2.0f32.powi(23), 2.0f32.powi(31)]);
+        for (lo, scale) in [(0.0, 1.0), (-3.25, 0.37), (1e-3, 1e3)] {
+            for w in xs.chunks(3) {
+                let c = [w[0], w.get(1).copied().unwrap_or(0.5), w[w.len() - 1]];
+                let one_by_one = c.map(|x| bin_of(x, lo, scale));
+                let at_once = bins_of(Vec3A::from(c), Vec3A::splat(lo), Vec3A::splat(scale));
+                assert_eq!(at_once, one_by_one, "{c:?} {lo} {scale}");
+            }
         }
     }
 
