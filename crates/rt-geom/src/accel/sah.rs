@@ -399,8 +399,13 @@ impl Builder<'_> {
             Some((axis, bin)) => {
                 let k = bin_scale(extent[axis]);
                 let lo = c.min[axis];
+                // `bin_of(x, lo, k) < bin` for the plane's bin (in `1..BINS`): a
+                // truncation below a whole number `bin >= 1` is below it exactly when
+                // the value is, and a clamped one too; NaN, whose bin is 0, is on the
+                // left as there (`!(x >= bin)`).
+                let bin = bin as f32;
                 partition(self.prims, run, |p| {
-                    bin_of(p.bounds.centroid2()[axis], lo, k) < bin
+                    !((p.bounds.centroid2()[axis] - lo) * k >= bin)
                 })
             }
             None => {
@@ -465,15 +470,7 @@ impl Builder<'_> {
                     bin.2 += 1;
                 }
             }
-            acc.map(|axis| {
-                axis.map(|(min, max, n)| {
-                    let bounds = Box32 {
-                        min: min.to_array(),
-                        max: max.to_array(),
-                    };
-                    (bounds, n)
-                })
-            })
+            acc
         };
         let prims = &self.prims[run.begin..run.end];
         // Large runs are binned in parallel. Bin boxes merge by `min` and `max` and
@@ -484,11 +481,11 @@ impl Builder<'_> {
                 .par_chunks(PARALLEL_BINNING / 4)
                 .map(bin_chunk)
                 .reduce_with(|mut x, y| {
-                    for a in 0..3 {
-                        for k in 0..BINS {
-                            x[a][k].0.grow(&y[a][k].0);
-                            x[a][k].1 += y[a][k].1;
-                        }
+                    for (x, y) in x.iter_mut().flatten().zip(y.iter().flatten()) {
+                        // `y.min(x)` keeps `x` where the two are equal, as the bins do.
+                        x.0 = y.0.min(x.0);
+                        x.1 = y.1.max(x.1);
+                        x.2 += y.2;
                     }
                     x
                 })
@@ -510,7 +507,7 @@ impl Builder<'_> {
             // counts unchanged, so every cost has the same bits.
             let mut filled = [0usize; BINS];
             let mut len = 0;
-            for (bin, (_, n)) in bins[a].iter().enumerate() {
+            for (bin, (_, _, n)) in bins[a].iter().enumerate() {
                 filled[len] = bin;
                 len += usize::from(*n > 0);
             }
@@ -519,20 +516,21 @@ impl Builder<'_> {
             }
             // Costs of the right-hand sides from each non-empty bin on: right-hand
             // sweep first.
+            // The boxes grow as the bins did, and their areas are `Box32::half_area`'s.
             let mut right_cost = [0.0f32; BINS];
-            let (mut acc, mut count) = (Box32::EMPTY, 0u32);
+            let empty = (Vec3A::INFINITY, Vec3A::NEG_INFINITY, 0u32);
+            let grow = |(min, max, count): (Vec3A, Vec3A, u32), bin: &(Vec3A, Vec3A, u32)| {
+                (bin.0.min(min), bin.1.max(max), count + bin.2)
+            };
+            let mut acc = empty;
             for j in (1..len).rev() {
-                let (bin_box, n) = &bins[a][filled[j]];
-                acc.grow(bin_box);
-                count += n;
-                right_cost[j] = acc.half_area() * count as f32;
+                acc = grow(acc, &bins[a][filled[j]]);
+                right_cost[j] = half_area(acc.0, acc.1) * acc.2 as f32;
             }
-            let (mut acc, mut count) = (Box32::EMPTY, 0u32);
+            let mut acc = empty;
             for j in 0..len - 1 {
-                let (bin_box, n) = &bins[a][filled[j]];
-                acc.grow(bin_box);
-                count += n;
-                let cost = acc.half_area() * count as f32 + right_cost[j + 1];
+                acc = grow(acc, &bins[a][filled[j]]);
+                let cost = half_area(acc.0, acc.1) * acc.2 as f32 + right_cost[j + 1];
                 if cost.is_finite() && best.is_none_or(|(c, _, _)| cost < c) {
                     best = Some((cost, a, filled[j] + 1));
                 }
@@ -574,12 +572,20 @@ fn bin_scale(extent: f32) -> f32 {
     BINS as f32 * (1.0 - 1e-6) / extent
 }
 
-/// The bin of centroid coordinate `c`. (Through `i32`, whose saturating conversion
-/// takes fewer instructions than `usize`'s, with the same bin for every input,
-/// negative and NaN included.)
-#[inline]
+/// The bin of centroid coordinate `c`: the definition, which the builder computes in
+/// cheaper forms ([`bins_of`] for binning, a comparison in `Builder::split`) that
+/// the tests hold to it. (Through `i32`, whose saturating conversion gives the same
+/// bin as `usize`'s for every input, negative and NaN included.)
+#[cfg(test)]
 fn bin_of(c: f32, lo: f32, scale: f32) -> usize {
     (((c - lo) * scale) as i32).clamp(0, BINS as i32 - 1) as usize
+}
+
+/// [`Box32::half_area`] of the box from `min` to `max`, the same arithmetic.
+#[inline(always)]
+fn half_area(min: Vec3A, max: Vec3A) -> f32 {
+    let d = (max - min).to_array().map(|x| x.max(0.0));
+    d[0] * d[1] + d[1] * d[2] + d[2] * d[0]
 }
 
 /// The bins of a centroid `c` along the three axes: [`bin_of`] of each coordinate,
@@ -588,7 +594,9 @@ fn bin_of(c: f32, lo: f32, scale: f32) -> usize {
 /// for every input, NaN included: `maxps` gives its second operand, `0`, for a
 /// NaN), and the truncation of a value in that range is its floor: the nearest
 /// integer (adding and taking away `2^23` rounds to it, exactly), less one where that
-/// is above the value. The integer is then read from the bits of `floor + 2^23`.
+/// is above the value. The integer is then read from the bits of `floor + 2^23`
+/// (masked to `BINS - 1`, which changes nothing in range and spares the bounds
+/// checks where the bins are indexed).
 #[inline(always)]
 fn bins_of(c: Vec3A, lo: Vec3A, scale: Vec3A) -> [usize; 3] {
     const MAGIC: f32 = 8_388_608.0; // 2^23
@@ -599,7 +607,7 @@ fn bins_of(c: Vec3A, lo: Vec3A, scale: Vec3A) -> [usize; 3] {
     let floor = nearest - Vec3A::select(nearest.cmpgt(x), Vec3A::ONE, Vec3A::ZERO);
     (floor + Vec3A::splat(MAGIC))
         .to_array()
-        .map(|v| (v.to_bits() - MAGIC.to_bits()) as usize)
+        .map(|v| (v.to_bits().wrapping_sub(MAGIC.to_bits()) as usize) & (BINS - 1))
 }
 
 /// Moves the primitives of `run` for which `left` holds to its front; returns the two
@@ -689,6 +697,25 @@ mod tests {
         xs.extend([15.999_999, 16.0, 2.0f32.powi(31), 2.0f32.powi(40)]);
         for x in xs {
             assert_eq!(bin_of(x, 0.0, 1.0), usize_bin(x), "{x}");
+        }
+    }
+
+    #[test]
+    fn the_partition_test_is_the_bin_comparison() {
+        let mut xs = vec![f32::NAN, f32::INFINITY, f32::NEG_INFINITY, -0.0, 0.0];
+        xs.extend((-700..1700).map(|k| k as f32 / 64.0));
+        for k in 0..=17 {
+            let x = k as f32;
+            xs.extend([x.next_down(), x, x.next_up()]);
+        }
+        for (lo, scale) in [(0.0, 1.0), (-3.25, 0.37), (1e-3, 1e3), (2.5, 16.0)] {
+            for bin in 1..BINS {
+                for &c in &xs {
+                    let by_bin = bin_of(c, lo, scale) < bin;
+                    let by_value = !((c - lo) * scale >= bin as f32);
+                    assert_eq!(by_value, by_bin, "{c} {lo} {scale} {bin}");
+                }
+            }
         }
     }
 
