@@ -127,6 +127,9 @@ struct Builder<'a> {
     order: Vec<u32>,
     /// Subtrees of this many primitives or more are built in parallel.
     parallel_subtrees: usize,
+    /// The bins of the run being split, empty between splits (so that a split of a
+    /// few primitives neither fills nor copies the whole array).
+    bins: Box<Bins>,
 }
 
 /// Builds the tree over `prims` (all boxes non-empty and finite).
@@ -160,6 +163,7 @@ fn build_with(mut prims: Vec<Prim>, parallel_subtrees: usize) -> CwBvh {
         nodes: Vec::new(),
         order: Vec::new(),
         parallel_subtrees,
+        bins: Box::new(EMPTY_BINS),
     };
     builder.reserve_for(n);
     builder.nodes.push(CwBvhNode::default());
@@ -342,6 +346,7 @@ impl Builder<'_> {
                     nodes: Vec::new(),
                     order: Vec::new(),
                     parallel_subtrees: self.parallel_subtrees,
+                    bins: Box::new(EMPTY_BINS),
                 };
                 sub.reserve_for(run.len());
                 sub.nodes.push(CwBvhNode::default());
@@ -444,54 +449,44 @@ impl Builder<'_> {
 
     /// The axis and first right-hand bin of the cheapest SAH plane, or `None` if no
     /// plane separates the centroids.
-    fn best_plane(&self, run: &Run, extent: [f32; 3]) -> Option<(usize, usize)> {
+    fn best_plane(&mut self, run: &Run, extent: [f32; 3]) -> Option<(usize, usize)> {
         let scale = extent.map(bin_scale);
         let lo = run.centroids.min;
-        // Bins accumulate as `Vec3A` pairs (`minps`/`maxps` a box where `Box32::grow`
-        // takes six scalar selects), with the same bits: `b.min(acc)` keeps `acc`
-        // where the two are equal, as `grow`'s `if b < acc` does. A centroid's three
-        // bins are found together ([`bins_of`]); an axis with no extent, whose bins
-        // the sweep below skips, maps everything to its bin 0 rather than being
-        // tested for in the loop.
+        // A centroid's three bins are found together ([`bins_of`]); an axis with no
+        // extent, whose bins the sweep below skips, maps everything to its bin 0
+        // rather than being tested for in the loop.
         let lo3 = Vec3A::from(lo);
         let scale3 = Vec3A::from(std::array::from_fn(|a| {
             if extent[a] > 0.0 { scale[a] } else { 0.0 }
         }));
-        let bin_chunk = |prims: &[Prim]| {
-            let mut acc = [[(Vec3A::INFINITY, Vec3A::NEG_INFINITY, 0u32); BINS]; 3];
-            for p in prims {
-                let b = &p.bounds;
-                let (min, max) = (Vec3A::from(b.min), Vec3A::from(b.max));
-                let bins = bins_of(min + max, lo3, scale3);
-                for (axis, bin) in acc.iter_mut().zip(bins) {
-                    let bin = &mut axis[bin];
-                    bin.0 = min.min(bin.0);
-                    bin.1 = max.max(bin.1);
-                    bin.2 += 1;
-                }
-            }
-            acc
-        };
         let prims = &self.prims[run.begin..run.end];
-        // Large runs are binned in parallel. Bin boxes merge by `min` and `max` and
-        // counts by sums, all exact, so the result does not depend on the chunking or
-        // the thread count.
-        let bins = if prims.len() >= PARALLEL_BINNING {
-            prims
+        // Large runs are binned in parallel, each chunk into bins of its own. Bin
+        // boxes merge by `min` and `max` and counts by sums, all exact, so the result
+        // does not depend on the chunking or the thread count.
+        let merged: Box<Bins>;
+        let (bins, filled_bins) = if prims.len() >= PARALLEL_BINNING {
+            let (bins, masks) = prims
                 .par_chunks(PARALLEL_BINNING / 4)
-                .map(bin_chunk)
-                .reduce_with(|mut x, y| {
+                .map(|chunk| {
+                    let mut bins = Box::new(EMPTY_BINS);
+                    let masks = bin_into(chunk, &mut bins, lo3, scale3);
+                    (bins, masks)
+                })
+                .reduce_with(|(mut x, m), (y, n)| {
                     for (x, y) in x.iter_mut().flatten().zip(y.iter().flatten()) {
                         // `y.min(x)` keeps `x` where the two are equal, as the bins do.
                         x.0 = y.0.min(x.0);
                         x.1 = y.1.max(x.1);
                         x.2 += y.2;
                     }
-                    x
+                    (x, [0, 1, 2].map(|a| m[a] | n[a]))
                 })
-                .unwrap_or_else(|| bin_chunk(&[]))
+                .expect("a run this long has chunks");
+            merged = bins;
+            (&*merged, masks)
         } else {
-            bin_chunk(prims)
+            let masks = bin_into(prims, &mut self.bins, lo3, scale3);
+            (&*self.bins, masks)
         };
         let mut best: Option<(f32, usize, usize)> = None;
         for a in 0..3 {
@@ -507,9 +502,11 @@ impl Builder<'_> {
             // counts unchanged, so every cost has the same bits.
             let mut filled = [0usize; BINS];
             let mut len = 0;
-            for (bin, (_, _, n)) in bins[a].iter().enumerate() {
-                filled[len] = bin;
-                len += usize::from(*n > 0);
+            let mut mask = filled_bins[a];
+            while mask != 0 {
+                filled[len] = mask.trailing_zeros() as usize;
+                len += 1;
+                mask &= mask - 1;
             }
             if len < 2 {
                 continue;
@@ -536,8 +533,48 @@ impl Builder<'_> {
                 }
             }
         }
+        if prims.len() < PARALLEL_BINNING {
+            // Empty the builder's bins for the next run: only those used.
+            for (axis, mut mask) in self.bins.iter_mut().zip(filled_bins) {
+                while mask != 0 {
+                    axis[mask.trailing_zeros() as usize] = EMPTY_BIN;
+                    mask &= mask - 1;
+                }
+            }
+        }
         best.map(|(_, a, bin)| (a, bin))
     }
+}
+
+/// A bin of the SAH: the box around the primitives in it (as `Vec3A`s: `minps` and
+/// `maxps` grow it where `Box32::grow` takes six scalar selects, with the same bits,
+/// as `b.min(acc)` keeps `acc` where the two are equal, as `grow`'s `if b < acc`
+/// does) and their count.
+type Bin = (Vec3A, Vec3A, u32);
+const EMPTY_BIN: Bin = (Vec3A::INFINITY, Vec3A::NEG_INFINITY, 0);
+/// The bins of the three axes.
+type Bins = [[Bin; BINS]; 3];
+const EMPTY_BINS: Bins = [[EMPTY_BIN; BINS]; 3];
+
+/// Bins `prims` into `bins` (which must hold nothing in the bins it is given) by their
+/// centroids, the bins of an axis `lo + i / scale` wide; returns the bins used, a
+/// bit per bin and axis.
+#[inline]
+fn bin_into(prims: &[Prim], bins: &mut Bins, lo: Vec3A, scale: Vec3A) -> [u32; 3] {
+    let mut used = [0u32; 3];
+    for p in prims {
+        let b = &p.bounds;
+        let (min, max) = (Vec3A::from(b.min), Vec3A::from(b.max));
+        let at = bins_of(min + max, lo, scale);
+        for a in 0..3 {
+            let bin = &mut bins[a][at[a]];
+            bin.0 = min.min(bin.0);
+            bin.1 = max.max(bin.1);
+            bin.2 += 1;
+            used[a] |= 1 << at[a];
+        }
+    }
+    used
 }
 
 /// `x.floor().clamp(0.0, 255.0) as u8`, without the library call `floor` is in
