@@ -445,7 +445,19 @@ impl MeshBuilder {
         if self.triangles.len() + points.len() - 2 > u32::MAX as usize {
             return Err(MeshError::TooLarge);
         }
-        let p: Vec<DVec3> = points.iter().map(|&i| self.points[i]).collect();
+        // The corners, on the stack for the common small faces (a heap allocation a
+        // face was about a quarter of this function's instructions on a triangle mesh).
+        let mut small = [DVec3::ZERO; 8];
+        let large: Vec<DVec3>;
+        let p: &[DVec3] = if points.len() <= small.len() {
+            for (corner, &i) in small.iter_mut().zip(points) {
+                *corner = self.points[i];
+            }
+            &small[..points.len()]
+        } else {
+            large = points.iter().map(|&i| self.points[i]).collect();
+            &large
+        };
         let longest_sq = (0..p.len())
             .map(|i| (p[(i + 1) % p.len()] - p[i]).length_squared())
             .fold(0.0, f64::max);
