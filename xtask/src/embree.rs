@@ -261,10 +261,15 @@ pub(crate) fn bench_embree(
         }
         for threads in [1u32, 2] {
             let key = ("camera".to_string(), threads);
-            if let Some([rt, e1, ..]) = figures.get(&key) {
+            if let Some([rt, e1, _, base, ..]) = figures.get(&key) {
                 let b = |v: &[Figure]| median(v.iter().map(|f| f.build_s).collect());
+                let base_build = if base.is_empty() {
+                    String::new()
+                } else {
+                    format!(" (baseline {:.3} s)", b(base))
+                };
                 builds.push(format!(
-                    "{name} at {threads} thread(s): build rt {:.3} s, Embree {:.3} s; held bytes a triangle rt {:.1}, Embree {:.1}",
+                    "{name} at {threads} thread(s): build rt {:.3} s{base_build}, Embree {:.3} s; held bytes a triangle rt {:.1}, Embree {:.1}",
                     b(rt),
                     b(e1),
                     rt[0].bytes_per_tri,

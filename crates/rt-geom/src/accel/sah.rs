@@ -7,9 +7,17 @@
 //! primitive (its box and index) and its output (about 20 bytes per triangle of a
 //! mesh, built exactly to size: subtrees built in parallel go into arrays of their
 //! own, each appended and freed in turn, and no room is reserved for them before).
-//! On the 871k-triangle dragon it builds in 0.70 s on two threads (obvhs: 0.86 s; on
-//! one thread 1.09 s against 0.87 s), and our traversal runs 2-8% faster on its trees
-//! than on obvhs's (`cargo xtask bench-meshes` measures both).
+//! Our traversal runs 2-8% faster on its trees than on obvhs's (`cargo xtask
+//! bench-meshes` measures both). The whole mesh build of the 871k-triangle dragon
+//! (this tree and the rest of `Mesh`'s build) takes about 0.39 s on one thread and
+//! 0.21 s on two (Embree 3's medium-quality build beside it: 0.26-0.29 s and 0.14-0.17
+//! s; `cargo xtask bench-embree`).
+//!
+//! Binning is the inner loop: each primitive is binned about 33 times on the dragon
+//! (the SAH's splits are uneven), so a centroid's three bins come from one vector
+//! step ([`bins_of`]), each builder bins into one set of bins it empties after each
+//! split (only the bins used), the sweeps read the bins' vectors as they are, and the
+//! partition compares a value where it computed a bin.
 //!
 //! # The method
 //!
