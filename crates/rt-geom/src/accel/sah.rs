@@ -633,7 +633,7 @@ fn half_area(min: Vec3A, max: Vec3A) -> f32 {
     d[0] * d[1] + d[1] * d[2] + d[2] * d[0]
 }
 
-/// The bins of a centroid `c` along the three axes: [`bin_of`] of each coordinate,
+/// The bins of a centroid `c` along the three axes: `bin_of` of each coordinate,
 /// the same bins, with vector operations on all three at once. The product is
 /// clamped to `[0, BINS - 1]` before it is truncated rather than after (the same bin
 /// for every input, NaN included: `maxps` gives its second operand, `0`, for a
