@@ -13,9 +13,9 @@
 //! 0.21 s on two (Embree 3's medium-quality build beside it: 0.26-0.29 s and 0.14-0.17
 //! s; `cargo xtask bench-embree`).
 //!
-//! Binning is the inner loop: each primitive is binned about 33 times on the dragon
-//! (the SAH's splits are uneven), so a centroid's three bins come from one vector
-//! step ([`bins_of`]), each builder bins into one set of bins it empties after each
+//! Binning is the inner loop: each primitive is binned about 33 times (counted on
+//! the 202k-triangle dragon; the SAH's splits are uneven), so a centroid's three bins
+//! come from one vector step ([`bins_of`]), each builder bins into one set of bins it empties after each
 //! split (only the bins used), the sweeps read the bins' vectors as they are, and the
 //! partition compares a value where it computed a bin.
 //!
