@@ -726,9 +726,11 @@ mod tests {
         }
     }
 
-    #[test]
-    fn bins_through_i32_are_the_bins_through_usize() {
-        let usize_bin = |x: f32| (x as usize).min(BINS - 1);
+    /// Bin coordinates that test a binning: NaN, infinities, signed zeros, huge and
+    /// tiny values, every multiple of 1/64 across the bins and past both ends, and
+    /// the floats on either side of each whole number (where truncation, rounding
+    /// and comparison part).
+    fn awkward_floats() -> Vec<f32> {
         let mut xs = vec![
             f32::NAN,
             f32::INFINITY,
@@ -737,23 +739,38 @@ mod tests {
             0.0,
             1e30,
             -1e30,
+            f32::MIN_POSITIVE,
+            1e-40,
         ];
-        xs.extend((-400..400).map(|k| k as f32 * 0.0625));
-        xs.extend([15.999_999, 16.0, 2.0f32.powi(31), 2.0f32.powi(40)]);
-        for x in xs {
+        xs.extend((-700..1700).map(|k| k as f32 / 64.0));
+        for k in 0..=17 {
+            let x = k as f32;
+            xs.extend([x.next_down(), x, x.next_up(), x + 0.5]);
+        }
+        xs.extend([
+            15.999_999,
+            2.0f32.powi(23),
+            2.0f32.powi(31),
+            2.0f32.powi(40),
+        ]);
+        xs
+    }
+
+    /// Where a centroid lies from the run's low corner, and its bins' widths.
+    const FRAMES: [(f32, f32); 4] = [(0.0, 1.0), (-3.25, 0.37), (1e-3, 1e3), (2.5, 16.0)];
+
+    #[test]
+    fn bins_through_i32_are_the_bins_through_usize() {
+        let usize_bin = |x: f32| (x as usize).min(BINS - 1);
+        for x in awkward_floats() {
             assert_eq!(bin_of(x, 0.0, 1.0), usize_bin(x), "{x}");
         }
     }
 
     #[test]
     fn the_partition_test_is_the_bin_comparison() {
-        let mut xs = vec![f32::NAN, f32::INFINITY, f32::NEG_INFINITY, -0.0, 0.0];
-        xs.extend((-700..1700).map(|k| k as f32 / 64.0));
-        for k in 0..=17 {
-            let x = k as f32;
-            xs.extend([x.next_down(), x, x.next_up()]);
-        }
-        for (lo, scale) in [(0.0, 1.0), (-3.25, 0.37), (1e-3, 1e3), (2.5, 16.0)] {
+        let xs = awkward_floats();
+        for (lo, scale) in FRAMES {
             for bin in 1..BINS {
                 for &c in &xs {
                     let by_bin = bin_of(c, lo, scale) < bin;
@@ -766,26 +783,8 @@ mod tests {
 
     #[test]
     fn the_three_bins_at_once_are_the_bins_one_by_one() {
-        let mut xs = vec![
-            f32::NAN,
-            f32::INFINITY,
-            f32::NEG_INFINITY,
-            -0.0,
-            0.0,
-            1e30,
-            -1e30,
-            f32::MIN_POSITIVE,
-            1e-40,
-        ];
-        // Every multiple of 1/64 across the bins and past both ends, and the floats
-        // on either side of each whole number (where truncation and rounding part).
-        xs.extend((-400..1400).map(|k| k as f32 / 64.0));
-        for k in 0..=16 {
-            let x = k as f32;
-            xs.extend([x.next_down(), x, x.next_up(), x + 0.5]);
-        }
-        xs.extend([15.999_999, 16.0, 2.0f32.powi(23), 2.0f32.powi(31)]);
-        for (lo, scale) in [(0.0, 1.0), (-3.25, 0.37), (1e-3, 1e3)] {
+        let xs = awkward_floats();
+        for (lo, scale) in FRAMES {
             for w in xs.chunks(3) {
                 let c = [w[0], w.get(1).copied().unwrap_or(0.5), w[w.len() - 1]];
                 let one_by_one = c.map(|x| bin_of(x, lo, scale));
