@@ -51,6 +51,14 @@ use rt_math::{DVec2, DVec3, Ray};
 use std::fmt;
 use triangle::{WatertightRay, closest_point, triangle_normal};
 
+/// The least cosine between the directions of a packet's first and last rays for the
+/// packet to be traced together (`Mesh::coherent`).
+const COHERENT_COS: f64 = 0.9;
+/// The farthest a packet's last ray may start from its first ray's origin, as a
+/// fraction of the mesh's diagonal, for the packet to be traced together
+/// (`Mesh::coherent`).
+const COHERENT_SPREAD: f64 = 0.125;
+
 /// Crossings closer than this (relative to `max(1, |t|)`) with opposite senses are a
 /// ray grazing the mesh, and cancel (the value `csg.rs` uses for simultaneity).
 const SAME_T: f64 = 1e-12;
@@ -632,9 +640,10 @@ impl Mesh {
     /// bit for bit. The rays are traced in packets of [`PACKET`] consecutive rays that
     /// share each node's fetch and decoding, and each triangle's loads, which pays for
     /// coherent rays (those of neighbouring pixels, or a hit's shadow rays towards
-    /// one light); incoherent rays gain little. Of triangles hit at exactly the same
-    /// distance, both report the lowest-numbered, so the order of the traversal does
-    /// not matter.
+    /// one light). A packet whose first and last rays differ much in direction or
+    /// origin is traced ray by ray instead, which is cheaper for scattered rays. Of
+    /// triangles hit at exactly the same distance, both report the lowest-numbered,
+    /// so the order of the traversal does not matter.
     ///
     /// # Panics
     ///
@@ -721,7 +730,7 @@ impl Mesh {
         t_max: f64,
         out: &mut [Option<TriangleHit>],
     ) {
-        if self.convex.is_some() {
+        if self.convex.is_some() || !self.coherent(rays) {
             for (ray, out) in rays.iter().zip(out.iter_mut()) {
                 *out = self.closest_triangle_here(isa, ray, t_min, t_max);
             }
@@ -730,6 +739,34 @@ impl Mesh {
         } else {
             self.closest_packet_by(isa, rays, t_min, t_max, out, |i| self.corners[i]);
         }
+    }
+
+    /// Whether a packet's rays look alike enough to be traced together: its last
+    /// ray's direction within [`COHERENT_COS`] of its first ray's, and its origin
+    /// within [`COHERENT_SPREAD`] of the mesh's diagonal of the first's (as the rays
+    /// of neighbouring pixels, or shadow rays from nearby points to one light, are).
+    /// Rays that are not, such as those of scattered hits, part at the first nodes and
+    /// leave the packet traversal's shared work to one ray at a time, which costs
+    /// more than tracing them alone: packets of the bunny's incoherent rays
+    /// (`cargo xtask bench-embree`'s set) took 32% more instructions than the same rays
+    /// one by one. Those are traced one by one, which costs coherent packets about 1%
+    /// (checking every ray, not the ends, 3.5%). Either way the answers are the same,
+    /// bit for bit.
+    #[inline(always)]
+    fn coherent(&self, rays: &[Ray]) -> bool {
+        let (Some(first), Some(last)) = (rays.first(), rays.last()) else {
+            return true;
+        };
+        let diagonal_sq = (self.bounds.max - self.bounds.min).length_squared();
+        let cos = first.dir.dot(last.dir);
+        (last.origin - first.origin).length_squared()
+            <= COHERENT_SPREAD * COHERENT_SPREAD * diagonal_sq
+            && cos > 0.0
+            && cos * cos
+                >= COHERENT_COS
+                    * COHERENT_COS
+                    * first.dir.length_squared()
+                    * last.dir.length_squared()
     }
 
     #[inline(always)]
@@ -919,7 +956,7 @@ impl Mesh {
     /// blocked ones.
     #[inline(always)]
     fn any_packet_here(&self, isa: impl Isa, rays: &[Ray], t_min: f64, t_max: &[f64]) -> u32 {
-        if self.convex.is_some() {
+        if self.convex.is_some() || !self.coherent(rays) {
             return rays
                 .iter()
                 .zip(t_max)
@@ -1471,6 +1508,34 @@ fn convex_crossing_span(convex: &ConvexPlanes, ray: &Ray) -> Option<convex::Span
 #[cfg(test)]
 mod closed_tests {
     use super::*;
+
+    #[test]
+    fn packets_of_alike_rays_are_traced_together_and_others_not() {
+        let mut b = MeshBuilder::new();
+        for (i, (x, y)) in [(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0)]
+            .into_iter()
+            .enumerate()
+        {
+            b.add_point(i, DVec3::new(x, y, 0.0)).unwrap();
+        }
+        b.add_quad([0, 1, 2, 3]).unwrap();
+        let mesh = b.build().unwrap();
+        let eye = DVec3::new(0.5, 0.5, 3.0);
+        let pixels: Vec<Ray> = (0..8)
+            .map(|k| Ray::new(eye, DVec3::new(0.01 * k as f64, 0.0, -1.0)))
+            .collect();
+        assert!(mesh.coherent(&pixels));
+        assert!(mesh.coherent(&pixels[..1]) && mesh.coherent(&[]));
+        let mut turned = pixels.clone();
+        turned[7].dir = DVec3::new(1.0, 0.0, -1.0);
+        assert!(!mesh.coherent(&turned), "45 degrees apart");
+        let mut apart = pixels.clone();
+        apart[7].origin = eye + DVec3::new(0.5, 0.0, 0.0);
+        assert!(!mesh.coherent(&apart), "a third of the diagonal apart");
+        let mut reversed = pixels;
+        reversed[7].dir = -reversed[7].dir;
+        assert!(!mesh.coherent(&reversed));
+    }
 
     #[test]
     fn the_pairing_test_agrees_with_the_search() {
