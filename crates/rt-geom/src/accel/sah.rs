@@ -225,24 +225,29 @@ impl Children {
 impl Builder<'_> {
     /// Splits `run` into up to eight children and writes node `index` over them.
     fn build_node(&mut self, index: usize, run: Run, depth: usize) {
+        // The splittable child with the largest area is split next (with the most
+        // primitives, below the SAH depth, so that each level at least halves the
+        // count); each child's key is found once, when it is made.
+        let median = depth >= SAH_DEPTH;
+        let key = |r: &Run| {
+            if median {
+                r.len() as f32
+            } else {
+                r.bounds.half_area()
+            }
+        };
+        let mut keys = [0.0f32; 8];
+        keys[0] = key(&run);
         let mut children = one_child(run);
         while children.len < 8 {
-            // The splittable child with the largest area (with the most primitives,
-            // below the SAH depth, so that each level at least halves the count).
-            let median = depth >= SAH_DEPTH;
-            let key = |r: &Run| {
-                if median {
-                    r.len() as f32
-                } else {
-                    r.bounds.half_area()
-                }
-            };
             let pick = (0..children.len)
                 .filter_map(|k| children.runs[k].map(|r| (k, r)))
                 .filter(|(_, r)| r.len() > LEAF_MAX)
-                .max_by(|(_, a), (_, b)| key(a).total_cmp(&key(b)));
+                .max_by(|(a, _), (b, _)| keys[*a].total_cmp(&keys[*b]));
             let Some((k, r)) = pick else { break };
             let (left, right) = self.split(r, median);
+            keys[k] = key(&left);
+            keys[children.len] = key(&right);
             children.runs[k] = Some(left);
             children.push(right);
         }
