@@ -169,8 +169,14 @@ fn check_local_record(
     if (world.t - own.t).abs() > 1e-9 * own.t.abs().max(1.0) || world.tag != own.tag {
         return Ok(()); // a different surface won by rounding
     }
+    // The two records may lie apart along the ray by as much as their distances do
+    // (accepted above): at a grazing crossing far out, rounding the ray into the
+    // solid's space moves the crossing along the surface by far more than the
+    // relative rounding of the point.
+    let along = (world.t - own.t).abs() * local.dir.length();
     prop_assert!(
-        (world.local - own.local).length() <= 1e-9 * (spec.size + own.local.abs().max_element()),
+        (world.local - own.local).length()
+            <= 1e-9 * (spec.size + own.local.abs().max_element()) + 2.0 * along,
         "local point moved: {world:?} vs {own:?}"
     );
     prop_assert!(
