@@ -503,6 +503,15 @@ impl Aggregate {
     /// at the end: a record for every sphere a ray passes through would be work
     /// thrown away. The hits, and the fixed order that settles ties, are those of a
     /// plain scan.
+    ///
+    /// Measured and left out (callgrind, `cargo xtask bench-peers`'s spheres at
+    /// 256x192): the camera rays of a pixel's samples scanned four at a time, each
+    /// sphere tested for all four in one AVX2 step (bit for bit the scalar test).
+    /// The camera queries fell from 517 to 439 instructions a ray, but gathering the
+    /// bundle, its records and its bookkeeping took back all but 0.8% of the whole
+    /// render. A first pass over the spheres in `f64` lanes, to skip those a ray
+    /// clearly misses, cost 4.9% more in SSE2 (two lanes): the scalar rejection is
+    /// about 20 instructions.
     #[inline]
     fn scan_with_spheres(
         &self,
