@@ -462,7 +462,8 @@ pub(crate) fn bench_peers(root: &Path, rt: &Path, options: &Options) -> Result<(
 }
 
 /// Prints a scene's table: per thread count and renderer, the smallest and the
-/// median wall and CPU times; the ratios of rt's medians to the others'; each
+/// median wall and CPU times; the ratios of rt's medians to the others', and of its
+/// minima to theirs; each
 /// renderer's speed-up at 2 threads. `times[threads - 1][renderer]`.
 fn print_scene(scene: &Scene, dir: &Path, times: &[[Vec<Timing>; 3]; 2]) {
     let aa = scene.aa;
@@ -485,15 +486,17 @@ fn print_scene(scene: &Scene, dir: &Path, times: &[[Vec<Timing>; 3]; 2]) {
         "{:<4} {:<8} {:>9} {:>9} {:>9} {:>9} {:>7}",
         "thr", "renderer", "wall min", "wall med", "cpu min", "cpu med", "others"
     );
-    // medians[threads - 1][renderer] = (wall, cpu)
+    // medians[threads - 1][renderer] = (wall, cpu), and the same of the minima
     let mut medians = [[(0.0, 0.0); 3]; 2];
-    for (t, row) in medians.iter_mut().enumerate() {
+    let mut minima = [[(0.0, 0.0); 3]; 2];
+    for (t, (row, least)) in medians.iter_mut().zip(&mut minima).enumerate() {
         for (r, renderer) in RENDERERS.iter().enumerate() {
             let runs = &times[t][r];
             let (wall_min, wall_med) = min_median(&runs.iter().map(|x| x.wall).collect::<Vec<_>>());
             let (cpu_min, cpu_med) = min_median(&runs.iter().map(|x| x.cpu).collect::<Vec<_>>());
             let (_, others) = min_median(&runs.iter().map(|x| x.others).collect::<Vec<_>>());
             row[r] = (wall_med, cpu_med);
+            least[r] = (wall_min, cpu_min);
             println!(
                 "{:<4} {:<8} {:>8.2}s {:>8.2}s {:>8.2}s {:>8.2}s {:>7.2}",
                 t + 1,
@@ -506,16 +509,20 @@ fn print_scene(scene: &Scene, dir: &Path, times: &[[Vec<Timing>; 3]; 2]) {
             );
         }
     }
-    for (t, [rt, pov, tachyon]) in medians.iter().enumerate() {
-        println!(
-            "{} thread{}: rt/POV-Ray {:.2} (cpu {:.2}), rt/Tachyon {:.2} (cpu {:.2})  [ratios of medians]",
-            t + 1,
-            if t == 0 { " " } else { "s" },
-            rt.0 / pov.0,
-            rt.1 / pov.1,
-            rt.0 / tachyon.0,
-            rt.1 / tachyon.1
-        );
+    // On a shared machine the minima are the runs least disturbed by others: their
+    // ratios beside the medians' show how far the load moved the answer.
+    for (which, table) in [("medians", &medians), ("minima", &minima)] {
+        for (t, [rt, pov, tachyon]) in table.iter().enumerate() {
+            println!(
+                "{} thread{}: rt/POV-Ray {:.2} (cpu {:.2}), rt/Tachyon {:.2} (cpu {:.2})  [ratios of {which}]",
+                t + 1,
+                if t == 0 { " " } else { "s" },
+                rt.0 / pov.0,
+                rt.1 / pov.1,
+                rt.0 / tachyon.0,
+                rt.1 / tachyon.1
+            );
+        }
     }
     let speedups: Vec<String> = RENDERERS
         .iter()
