@@ -25,9 +25,11 @@
 //! queries took 12% more instructions (1,211 to 1,359 a ray): the exact test rejects
 //! a triangle it misses in about 40 instructions, and the pre-filter of a leaf (nine
 //! words to widen and convert, the sheared corners, three edge functions and their
-//! bounds) cost about 170, while a camera ray meets 0.8 leaves of 2-3 triangles.
-//! Leaves stored as `f32` would skip the conversion but exceed 64 bytes a triangle
-//! beside the `f64` points the exact test needs.
+//! bounds) cost about 170, while a camera ray meets 0.8 leaves of 2-3 triangles. In
+//! wall time (the full dragon, `embree_rays`, two interleaved runs) camera rays were
+//! 18% slower and incoherent ones 3-9% faster. Leaves stored as `f32` would skip the
+//! conversion but exceed 64 bytes a triangle beside the `f64` points the exact test
+//! needs.
 
 pub(crate) mod bvh;
 pub(crate) mod oriented;
