@@ -2,7 +2,7 @@
 //! their normals against the gradient of their implicit function, and exact cases:
 //! axes, edges, the apex, near misses.
 
-mod common;
+use crate::common;
 
 use common::axial::{assert_pair, awkward_ray, check_awkward, close};
 use common::{Spec, check_solid, local_ray, transform};

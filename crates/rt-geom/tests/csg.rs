@@ -1,7 +1,7 @@
 //! Set operators: the solid properties of `common` on CSG trees, and set identities
 //! on random rays.
 
-mod common;
+use crate::common;
 
 use common::{Spec, check_solid, local_ray, transform};
 use proptest::prelude::*;

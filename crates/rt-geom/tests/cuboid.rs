@@ -1,7 +1,7 @@
 //! Property checks of the cuboid (see `common`), over random boxes, and rays aimed
 //! exactly at its edges and corners.
 
-mod common;
+use crate::common;
 
 use common::{Spec, check_solid, local_ray, transform};
 use proptest::prelude::*;

@@ -2,7 +2,7 @@
 //! against the gradient of its implicit function, and exact cases: axes, edges,
 //! near misses.
 
-mod common;
+use crate::common;
 
 use common::axial::{assert_pair, awkward_ray, check_awkward};
 use common::{Spec, check_solid, local_ray, transform};

@@ -5,7 +5,7 @@
 //! to the bit, the same solid) and the any-hit answer are those of a query that tests
 //! every solid.
 
-mod common;
+use crate::common;
 
 use common::Rng;
 use rt_geom::csg::SetOp;

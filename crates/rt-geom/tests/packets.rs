@@ -6,7 +6,7 @@
 //! convex polyhedron traced by its planes, and meshes of coincident triangles, whose
 //! ties need the lowest-index rule and whose trees overflow the traversal's stack.
 
-mod common;
+use crate::common;
 
 use common::Rng;
 use rt_geom::mesh::polyhedra;

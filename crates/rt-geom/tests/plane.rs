@@ -1,6 +1,6 @@
 //! Property checks of the half-space bounded by a plane (see `common`).
 
-mod common;
+use crate::common;
 
 use common::{Spec, check_solid, local_ray, transform};
 use proptest::prelude::*;

@@ -2,7 +2,7 @@
 //! containment against the analytic half-space test, grazing crossing counts, and the
 //! solid property checks (see `common`) under random transforms, alone and in CSG.
 
-mod common;
+use crate::common;
 
 use common::{Rng, Spec, check_solid, local_ray, rebuilt, transform};
 use proptest::prelude::*;

@@ -1,6 +1,6 @@
 //! Property checks of the thin ring and disc (see `common`; `thin`: no inside).
 
-mod common;
+use crate::common;
 
 use common::{Spec, check_solid, local_ray, transform};
 use proptest::prelude::*;

@@ -1,6 +1,6 @@
 //! Property checks of the sphere (see `common`).
 
-mod common;
+use crate::common;
 
 use common::{Spec, check_solid, local_ray, transform};
 use proptest::prelude::*;

@@ -1,7 +1,7 @@
 //! Property checks of the spheroid (see `common`), a check of its normals against the
 //! gradient of its implicit function, and exact cases.
 
-mod common;
+use crate::common;
 
 use common::{Spec, check_solid, local_ray, transform};
 use proptest::prelude::*;

@@ -2,7 +2,7 @@
 //! direction and from far away, and near-tangent rays that must never leave a hit
 //! unpaired.
 
-mod common;
+use crate::common;
 
 use common::{Spec, check_solid, local_ray, transform};
 use proptest::prelude::*;

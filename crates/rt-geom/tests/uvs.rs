@@ -2,7 +2,7 @@
 //! the compact layout, interpolation, and [`Aggregate::surface_uv`] on placed meshes,
 //! also inside groups.
 
-mod common;
+use crate::common;
 
 use common::Rng;
 use rt_geom::mesh::polyhedra;

@@ -7,8 +7,8 @@
 //! its BVH with the watertight triangle test. Set `RT_SLOW_TESTS=1` to trace ten
 //! times as many.
 
+use crate::common;
 use rt_geom::mesh::polyhedra;
-mod common;
 
 use common::{Rng, rebuilt};
 use rt_geom::Mesh;

@@ -3,7 +3,7 @@
 //! patch matches a point light of the same power; the parallelogram light's soft
 //! light; `emission` seen but not sampled; invisible lights stay unseen.
 
-mod common;
+use crate::common;
 
 use common::surface;
 use rt_geom::{Aggregate, Plane, Shape, Solid};

@@ -3,7 +3,7 @@
 //! conservation, total internal reflection, nested media, shadow rules, directional
 //! and sphere lights, and the thin-lens camera.
 
-mod common;
+use crate::common;
 
 use common::surface;
 use proptest::prelude::*;

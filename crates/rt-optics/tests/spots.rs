@@ -2,7 +2,7 @@
 //! its falloff, the smooth step between, `cos^tightness` across, and a point light's
 //! falloff and shadow otherwise.
 
-mod common;
+use crate::common;
 
 use common::surface;
 use rt_geom::{Aggregate, Hit, Plane, Shape, Solid, Sphere};
