@@ -5,7 +5,7 @@
 //!
 //! To add a case, drop a small `.toml` file into `tests/bad-scenes/` whose first line is
 //! a `#` comment saying what is wrong, then run
-//! `INSTA_UPDATE=always cargo test -p tests --test diagnostics` and read the new
+//! `INSTA_UPDATE=always cargo test -p tests --test all` and read the new
 //! `tests/tests/snapshots/diagnostics__<name>.snap` before committing it.
 
 use miette::{GraphicalReportHandler, GraphicalTheme};

@@ -158,8 +158,8 @@ fn fuzz(args: &[String]) -> Result<(), String> {
         "-p",
         "tests",
         "--test",
-        "fuzz",
-        "every_target_keeps_its_promises_on_generated_input",
+        "all",
+        "fuzz::every_target_keeps_its_promises_on_generated_input",
         "--",
         "--nocapture",
     ])

@@ -7,7 +7,7 @@
 //!
 //! To add a broken mesh, drop a small `.obj` or `.ply` file into `tests/bad-meshes/`
 //! whose first `#` or `comment` line says what is wrong, then run
-//! `INSTA_UPDATE=always cargo test -p rt-scene --test import` and read the new
+//! `INSTA_UPDATE=always cargo test -p rt-scene --test all` and read the new
 //! `crates/rt-scene/tests/snapshots/import__<name>.snap` before committing it.
 
 use flate2::Compression;
